@@ -1,0 +1,53 @@
+# granseg: two commands for a newcomer.
+#   make all   - build .venv from environment.lock (if missing or stale), then run `snakemake -c2 all`
+#   make test  - same set-up, then the test suite
+#   make lock  - regenerate environment.lock from requirements.in (needs network access to PyPI)
+PYTHON ?= python3
+VENV   := .venv
+STAMP  := $(VENV)/.installed
+CORES  ?= 2
+CONFIG ?=
+
+# Threads: the explicit ADS kernels run one numba thread per Snakemake job; workqueue avoids
+# OpenMP spin barriers collapsing on shared 2-core machines.
+export NUMBA_THREADING_LAYER ?= workqueue
+export OMP_NUM_THREADS ?= 1
+export MKL_NUM_THREADS ?= 1
+export OPENBLAS_NUM_THREADS ?= 1
+
+.PHONY: all test lint report lock bench clean venv
+
+all: $(STAMP)
+	$(VENV)/bin/snakemake -c$(CORES) $(if $(CONFIG),--configfile $(CONFIG)) all
+
+test: $(STAMP)
+	$(VENV)/bin/python -m pytest -q
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check src tests benchmarks workflow
+	$(VENV)/bin/snakemake --lint
+
+report: $(STAMP)
+	$(VENV)/bin/snakemake $(if $(CONFIG),--configfile $(CONFIG)) --report results/report.zip
+
+bench: $(STAMP)
+	$(VENV)/bin/python benchmarks/run.py
+
+venv: $(STAMP)
+
+# The stamp is older than the lock or pyproject when either changed: rebuild from scratch.
+$(STAMP): environment.lock pyproject.toml
+	rm -rf $(VENV)
+	$(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/python -m pip install --quiet --upgrade-strategy only-if-needed --require-hashes --no-deps -r environment.lock
+	$(VENV)/bin/python -m pip install --quiet --no-deps --no-build-isolation -e .
+	touch $(STAMP)
+
+lock:
+	$(PYTHON) -m venv .lockenv && .lockenv/bin/pip install --quiet uv
+	.lockenv/bin/uv pip compile --generate-hashes --python-version 3.11 \
+	    --python-platform x86_64-manylinux_2_28 requirements.in -o environment.lock
+	rm -rf .lockenv
+
+clean:
+	rm -rf results .snakemake
