@@ -1,0 +1,7 @@
+"""Finite element bulk flow of dense granular material (scikit-fem).
+
+Shared core: :mod:`.rheology` (regularised Drucker–Prager / μ(I) viscosity, Coulomb wall law),
+:mod:`.export` (FEM snapshot -> contract grid, native .vtu output), :mod:`.forms` (planar
+Taylor–Hood weak forms and Newton solver), :mod:`.mesh` (gmsh helpers). Scenes: :mod:`.drum`,
+the hoppers in ``hopper*`` modules.
+"""
