@@ -75,6 +75,20 @@ def write_text(text: str, path: str | Path) -> Path:
     return Path(path)
 
 
+def write_csv(rows, path: str | Path, columns=None) -> Path:
+    """Write a list of dicts as CSV atomically; ``columns`` orders (and selects) the fields."""
+    import csv
+    import io as _io
+
+    rows = list(rows)
+    columns = list(columns) if columns is not None else list(rows[0]) if rows else []
+    buf = _io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=columns, extrasaction="ignore", lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    return write_text(buf.getvalue(), path)
+
+
 def global_attrs(title: str, what: str, **extra) -> dict:
     """CF global attributes for a file granseg writes, plus run parameters in ``extra``.
 

@@ -1,0 +1,24 @@
+# granseg: FEM flow + advection-diffusion-segregation (ADS) of binary granular blends.
+# This file only wires the workflow; rules live in workflow/rules, logic in src/granseg.
+from snakemake.utils import min_version, validate
+
+min_version("9.0")
+
+
+configfile: "config/config.yaml"
+
+
+validate(config, "workflow/schemas/config.schema.yaml")
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/flow.smk"
+include: "workflow/rules/segregation.smk"
+include: "workflow/rules/convergence.smk"
+include: "workflow/rules/figures.smk"
+
+
+rule all:
+    input:
+        all_targets(),
+    default_target: True

@@ -1,0 +1,170 @@
+# granseg pipeline configuration.
+#
+# SI units throughout (m, s, kg, Pa, m2 s-1); angles in degrees. Each value cites where it comes
+# from: [paper] = Liu, Gonzalez & Wassgren; [derived] = computed from stated relations;
+# [literature] = a published relation; [assumed] = not available in any source we could read, a
+# default to be replaced when better information exists (flagged `assumed: true` in the block).
+# The schema in workflow/schemas/config.schema.yaml documents and bounds every key; it is checked
+# when the workflow starts. `snakemake --configfile other.yaml` merges other.yaml over this file
+# key by key (lists are replaced whole), so an override needs only the keys it changes.
+
+scenes:
+  # ------------------------------------------------------------------------------------------
+  # Half-filled quasi-2-D rotating drum (paper Sec. 2.1 and 4.1; DEM of Schlick et al. 2015).
+  # ------------------------------------------------------------------------------------------
+  drum:
+    geometry:
+      radius: 0.075              # m, drum radius R0 (diameter 150 mm) [paper]
+      fill_fraction: 0.5         # 1, half filled [paper]
+    rotation_rate: 0.75          # rad s-1 (7.2 rpm) [paper]
+    gravity: 9.8                 # m s-2, along -y [paper]
+    material:                    # Table 2 [paper]: Mohr-Coulomb parameters for the FEM flow
+      density: 1500.0            # kg m-3
+      youngs_modulus: 3.65e+6     # Pa
+      poisson_ratio: 0.065       # 1
+      friction_angle: 23.6       # deg, internal friction angle
+      cohesion: 0.0              # Pa
+      dilation_angle: 0.1        # deg
+      wall_friction: 0.324       # 1, wall friction coefficient
+    particles:                   # Schlick et al. DEM: 50/50 mixture [paper]
+      d_small: 1.0e-3            # m
+      d_large: 3.0e-3            # m
+    segregation:                 # ADS model parameters, eq. (5) [paper]
+      diffusivity: 16.1e-6       # m2 s-1, D = 16.1 mm2/s [paper, from Schlick et al.]
+      percolation_length: 0.29e-3  # m, S = 0.29 mm [paper, from Schlick et al.]
+      initial_fines: 0.5         # 1, well-mixed c_s = 0.5 at t = 0 [paper]
+    flow:
+      # Where the drum's bulk velocity comes from. `lens`: the analytic thin-layer field
+      # (granseg.flows.analytic.lens_drum) [derived]; `fem`: the FEM solution exported on the ADS
+      # grid (rules in workflow/rules/mesh.smk, flow.smk, export.smk, added with the FEM solver).
+      source: lens
+      lens:
+        delta0: 14.8e-3          # m, maximum flowing-layer thickness, DEM value [paper]
+                                 #   (the paper's FEM gives 13.6 mm)
+      fem:                       # placeholders for the FEM work; not used while source = lens
+        mesh_levels: [0.004, 0.002, 0.001]  # m, target element sizes of the mesh study
+        regularisation: 0.03     # s-1, lambda in eta = mu p / sqrt(|D|^2 + lambda^2)
+                                 #   (converged answers need lambda <= 0.03 s-1 [measured])
+    ads:                         # ADS grid and time integration
+      nx: 240                    # cells across the drum diameter (x along the free surface)
+      ny: 120                    # cells from the wall (y = -R0) to the free surface (y = 0)
+      scheme: null               # null = granseg.ads.DEFAULT_SCHEME; a name picks another scheme
+      dt: null                   # s; null = the solver's stable step
+      t_end: 60.0                # s, simulated time (about 7 drum revolutions)
+      steady_tol: null           # 1 s-1; stop early once max |dc/dt| < steady_tol; null = run to t_end
+    figures:
+      snapshot_times: [0.0, 2.0, 4.0, 8.0, 12.0]  # s, Fig. 5 panels. The paper shows several
+                                 #   times ending at 12 s; the other instants are [assumed]
+    sweeps:                      # Fig. 7 parameter study: each list is run with the other
+                                 #   parameter at its value above. The paper's values are not in
+                                 #   its text: factors of 1/4 .. 2 around Table values [assumed]
+      diffusivity: [4.0e-6, 8.0e-6, 16.1e-6, 32.2e-6]      # m2 s-1
+      percolation_length: [0.145e-3, 0.29e-3, 0.58e-3]    # m
+    convergence:
+      # ADS grid study on the baseline case (paper Sec. 4.1: 250,000 vs 1,000,000 nodes gave a
+      # 3.56 % mean difference of the centre-line profile). Each entry scales nx and ny above.
+      grid_factors: [0.5, 1.0]   # 1
+    reference:
+      # Steady centre-line c_s from DEM (Schlick et al. 2015, paper Fig. 6). Not available to the
+      # project: leave null. A CSV with a provenance header (# source: ...) and columns
+      # delta_over_R0,c_small is overlaid on Fig. 6 when given.
+      dem_centreline: null
+
+  # ------------------------------------------------------------------------------------------
+  # Conical hoppers of Ketterhagen et al. (paper Sec. 2.2 and 4.2), axisymmetric.
+  # Declared for the FEM work; no rule uses them until the FEM flow exists.
+  # ------------------------------------------------------------------------------------------
+  hopper55:
+    geometry:
+      half_angle: 55.0           # deg, cone half-angle from the vertical (funnel flow) [paper]
+      fill_height: 0.105         # m [paper]
+      outlet_diameter: 0.025     # m [assumed]
+      cylinder_height: 0.0       # m, no cylindrical section [assumed]
+      assumed: true
+      note: >-
+        The hopper dimensions of paper Fig. 2 are not available: outlet diameter 25 mm, no
+        cylindrical section and a conical fill to the stated fill height are assumptions.
+    gravity: 9.8                 # m s-2 [paper]
+    material:                    # Table 4 [paper]
+      density: 1500.0            # kg m-3
+      youngs_modulus: 3.65e+6     # Pa
+      poisson_ratio: 0.065       # 1
+      friction_angle: 18.4       # deg
+      cohesion: 0.0              # Pa
+      dilation_angle: 0.1        # deg
+      wall_friction: 0.31        # 1
+    particles:                   # glass beads [paper]
+      d_small: 1.16e-3           # m
+      d_large: 2.24e-3           # m
+    segregation:
+      diffusivity: 2.5e-6        # m2 s-1 [paper]
+      percolation_length: 2.0e-3  # m, calibrated optimum (paper Fig. 9) [paper]
+      fines_fractions: [0.10, 0.20, 0.50]  # 1, well-mixed initial fines mass fractions [paper]
+    flow:
+      source: fem
+      fem:
+        mesh_levels: [0.004, 0.002]  # m, placeholders for the FEM mesh study
+        regularisation: 0.03     # s-1
+    ads:
+      nx: 100                    # cells in r
+      ny: 200                    # cells in z
+      scheme: null
+      dt: null
+      t_end: 30.0                # s, placeholder until the FEM discharge time is known
+      steady_tol: null
+    calibration:
+      # Candidate S values for the 55 deg / 10 % calibration (paper Fig. 9) [assumed grid]
+      percolation_length: [0.5e-3, 1.0e-3, 2.0e-3, 3.0e-3, 4.0e-3]  # m
+    reference:
+      # Experimental x_i/x_f vs M/M_total (Ketterhagen et al.): not available; a CSV with a
+      # provenance header may be given here.
+      discharge: null
+
+  hopper15:
+    geometry:
+      half_angle: 15.0           # deg (mass flow) [paper]
+      fill_height: 0.210         # m [paper]
+      outlet_diameter: 0.025     # m [assumed]
+      cylinder_height: 0.0       # m [assumed]
+      assumed: true
+      note: >-
+        The hopper dimensions of paper Fig. 2 are not available: outlet diameter 25 mm, no
+        cylindrical section and a conical fill to the stated fill height are assumptions.
+    gravity: 9.8
+    material:                    # Table 4 [paper]
+      density: 1500.0
+      youngs_modulus: 3.65e+6
+      poisson_ratio: 0.065
+      friction_angle: 18.4
+      cohesion: 0.0
+      dilation_angle: 0.1
+      wall_friction: 0.31
+    particles:
+      d_small: 1.16e-3
+      d_large: 2.24e-3
+    segregation:
+      diffusivity: 0.6e-6        # m2 s-1 [paper]
+      percolation_length: 2.0e-3  # m, from the 55 deg calibration [paper]
+      fines_fractions: [0.10]    # 1 [paper]
+    flow:
+      source: fem
+      fem:
+        mesh_levels: [0.004, 0.002]
+        regularisation: 0.03
+    ads:
+      nx: 60
+      ny: 300
+      scheme: null
+      dt: null
+      t_end: 30.0
+      steady_tol: null
+    reference:
+      discharge: null
+
+# Verification of the ADS schemes against exact solutions (granseg.ads.verification).
+verification:
+  quick: false                   # true = fewer and coarser cases (CI)
+
+# Figure output.
+figures:
+  dpi: 150                       # dots per inch of the PNG files

@@ -1,0 +1,20 @@
+# Tiny configuration for CI: `snakemake --configfile config/test.yaml`. Merged over
+# config/config.yaml key by key, so only the keys that shrink the run are here: coarse ADS grid,
+# a few seconds of simulated time, two-point sweeps, the quick verification set.
+scenes:
+  drum:
+    ads:
+      nx: 48                     # cells across the drum diameter
+      ny: 24                     # cells from the wall to the free surface
+      t_end: 6.0                 # s
+    figures:
+      snapshot_times: [0.0, 2.0, 6.0]  # s
+    sweeps:
+      diffusivity: [8.0e-6, 16.1e-6]          # m2 s-1
+      percolation_length: [0.29e-3, 0.58e-3]  # m
+    convergence:
+      grid_factors: [0.5, 1.0]   # 1
+verification:
+  quick: true
+figures:
+  dpi: 80

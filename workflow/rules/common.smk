@@ -1,0 +1,68 @@
+# Shared definitions: the run table built from the configuration, wildcard constraints and the
+# list of final targets. The logic itself is in granseg.config.
+import re
+from pathlib import Path
+
+from granseg import config as gconfig
+
+gconfig.check_consistency(config)
+
+DRUM = config["scenes"]["drum"]
+DRUM_RUNS = gconfig.drum_runs(config)
+BASELINE = gconfig.runs_with_role(DRUM_RUNS, "baseline")[0]
+SWEEP_D = gconfig.runs_with_role(DRUM_RUNS, "sweep_D")
+SWEEP_S = gconfig.runs_with_role(DRUM_RUNS, "sweep_S")
+GRID_RUNS = gconfig.runs_with_role(DRUM_RUNS, "grid")
+GRID_FACTORS = [DRUM_RUNS[r]["grid_factor"] for r in GRID_RUNS]
+FIGURE_FORMATS = ["png", "pdf"]
+
+
+def _alternatives(values):
+    """A regex matching exactly the given strings (one that never matches when there are none)."""
+    return "|".join(re.escape(v) for v in values) or "(?!)"
+
+
+def scenes_with_flow_source(source):
+    """Names of the scenes whose flow field comes from ``source`` (lens, fem)."""
+    return [name for name, s in config["scenes"].items() if s["flow"]["source"] == source]
+
+
+wildcard_constraints:
+    scene=_alternatives(config["scenes"]),
+    run=_alternatives(DRUM_RUNS),
+    grid=_alternatives([gconfig.grid_label(f) for f in GRID_FACTORS if f != 1.0]),
+    fig=r"\d\d",
+
+
+def drum_flow(run):
+    """Flow-field file an ADS run reads: the main grid, or a scaled grid of the grid study."""
+    f = DRUM_RUNS[run]["grid_factor"]
+    if f == 1.0:
+        return "results/drum/flow/fields.nc"
+    return f"results/drum/convergence/{gconfig.grid_label(f)}/fields.nc"
+
+
+def concentration(runs):
+    """Concentration files of the given drum runs."""
+    return [f"results/drum/segregation/{r}/concentration.nc" for r in runs]
+
+
+def reference_file(path):
+    """``[path]`` when a reference data file is configured and present, else ``[]``."""
+    return [path] if path and Path(path).is_file() else []
+
+
+def figure(name):
+    """The PNG and PDF of a figure under results/figures."""
+    return [f"results/figures/{name}.{ext}" for ext in FIGURE_FORMATS]
+
+
+def all_targets():
+    """Everything `rule all` builds. Hopper scenes join once their FEM flow rules exist."""
+    return (
+        figure("fig05")
+        + figure("fig06")
+        + figure("fig07")
+        + figure("verification_ads")
+        + ["results/verification/ads.csv", "results/tables/table5.csv"]
+    )

@@ -1,0 +1,72 @@
+# Verification of the ADS schemes against exact solutions, and the ADS grid study of the drum
+# (the baseline run repeated on scaled grids, compared along the centre line).
+
+
+rule run_ads_verification:
+    message:
+        "ADS verification against exact solutions"
+    output:
+        table=report(
+            "results/verification/ads.csv", caption="../report/ads_csv.rst", category="Verification"
+        ),
+        record="results/verification/ads.yaml",
+    params:
+        quick=config["verification"]["quick"],
+    log:
+        "results/verification/logs/run_ads_verification.log",
+    benchmark:
+        "results/verification/benchmarks/run_ads_verification.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    script:
+        "../scripts/run_ads_verification.py"
+
+
+rule generate_flow_field_on_grid:
+    message:
+        "Analytic thin-layer flow field of {wildcards.scene} on grid {wildcards.grid}"
+    output:
+        flow="results/{scene}/convergence/{grid}/fields.nc",
+        record="results/{scene}/convergence/{grid}/fields.yaml",
+    params:
+        radius=lambda w: config["scenes"][w.scene]["geometry"]["radius"],
+        delta0=lambda w: config["scenes"][w.scene]["flow"]["lens"]["delta0"],
+        omega=lambda w: config["scenes"][w.scene]["rotation_rate"],
+        nx=lambda w: gconfig.scaled_grid(config["scenes"][w.scene]["ads"], float(w.grid[1:]))[0],
+        ny=lambda w: gconfig.scaled_grid(config["scenes"][w.scene]["ads"], float(w.grid[1:]))[1],
+    wildcard_constraints:
+        scene=_alternatives(scenes_with_flow_source("lens")),
+    log:
+        "results/{scene}/logs/generate_flow_field_on_grid/{grid}.log",
+    benchmark:
+        "results/{scene}/benchmarks/generate_flow_field_on_grid/{grid}.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/generate_flow_field.py"
+
+
+rule compare_ads_grids:
+    message:
+        "Grid dependence of the drum centre-line profile"
+    input:
+        concentration=concentration(GRID_RUNS),
+    output:
+        table=report("results/tables/table5.csv", caption="../report/table5.rst", category="Drum"),
+        record="results/tables/table5.yaml",
+    params:
+        runs=GRID_RUNS,
+        grid_factors=GRID_FACTORS,
+        radius=DRUM["geometry"]["radius"],
+    log:
+        "results/drum/logs/compare_ads_grids.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/compare_ads_grids.py"

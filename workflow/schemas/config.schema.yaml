@@ -1,0 +1,320 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: granseg pipeline configuration
+description: >-
+  Scenes (drum, hoppers) with their physical parameters, flow source, ADS settings and parameter
+  sweeps. SI units unless stated; angles in degrees.
+type: object
+additionalProperties: false
+required: [scenes, verification, figures]
+properties:
+  scenes:
+    type: object
+    description: The simulated systems, by name.
+    additionalProperties: false
+    required: [drum]
+    properties:
+      drum: {$ref: "#/$defs/drum"}
+      hopper55: {$ref: "#/$defs/hopper"}
+      hopper15: {$ref: "#/$defs/hopper"}
+  verification:
+    type: object
+    description: ADS verification against exact solutions.
+    additionalProperties: false
+    required: [quick]
+    properties:
+      quick:
+        type: boolean
+        description: Run the reduced (fewer, coarser) set of verification cases.
+  figures:
+    type: object
+    description: Figure output settings.
+    additionalProperties: false
+    required: [dpi]
+    properties:
+      dpi:
+        type: integer
+        minimum: 50
+        maximum: 1200
+        description: Resolution of PNG figures, dots per inch.
+
+$defs:
+  positive:
+    type: number
+    exclusiveMinimum: 0
+  nonnegative:
+    type: number
+    minimum: 0
+  fraction:
+    type: number
+    minimum: 0
+    maximum: 1
+  nullable_positive:
+    type: ["number", "null"]
+    exclusiveMinimum: 0
+
+  material:
+    type: object
+    description: Mohr-Coulomb elasto-plastic parameters of the bulk material (FEM flow).
+    additionalProperties: false
+    required: [density, youngs_modulus, poisson_ratio, friction_angle, cohesion, dilation_angle,
+               wall_friction]
+    properties:
+      density: {$ref: "#/$defs/positive", description: "Bulk density, kg m-3."}
+      youngs_modulus: {$ref: "#/$defs/positive", description: "Young's modulus, Pa."}
+      poisson_ratio:
+        type: number
+        minimum: 0
+        exclusiveMaximum: 0.5
+        description: Poisson's ratio, 1.
+      friction_angle:
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 90
+        description: Internal friction angle, deg.
+      cohesion: {$ref: "#/$defs/nonnegative", description: "Cohesion, Pa."}
+      dilation_angle:
+        type: number
+        minimum: 0
+        exclusiveMaximum: 90
+        description: Dilation angle, deg.
+      wall_friction: {$ref: "#/$defs/nonnegative", description: "Wall friction coefficient, 1."}
+
+  particles:
+    type: object
+    description: Particle diameters of the binary mixture.
+    additionalProperties: false
+    required: [d_small, d_large]
+    properties:
+      d_small: {$ref: "#/$defs/positive", description: "Diameter of the small particles, m."}
+      d_large: {$ref: "#/$defs/positive", description: "Diameter of the large particles, m."}
+
+  fem:
+    type: object
+    description: Settings of the FEM flow solve (used when flow.source is fem).
+    additionalProperties: true
+    properties:
+      mesh_levels:
+        type: array
+        minItems: 1
+        items: {$ref: "#/$defs/positive"}
+        description: Target element sizes of the FEM mesh study, m.
+      regularisation:
+        $ref: "#/$defs/positive"
+        description: Strain-rate regularisation lambda of the plastic viscosity, s-1.
+
+  ads:
+    type: object
+    description: Grid and time integration of the advection-diffusion-segregation solve.
+    additionalProperties: false
+    required: [nx, ny, t_end]
+    properties:
+      nx:
+        type: integer
+        minimum: 4
+        description: Number of ADS cells along x (drum diameter, or hopper radius).
+      ny:
+        type: integer
+        minimum: 4
+        description: Number of ADS cells along y.
+      scheme:
+        type: ["string", "null"]
+        default: null
+        description: ADS scheme name; null selects granseg.ads.DEFAULT_SCHEME.
+      dt:
+        $ref: "#/$defs/nullable_positive"
+        default: null
+        description: Fixed time step, s; null lets the solver choose a stable step.
+      t_end: {$ref: "#/$defs/positive", description: "Simulated time, s."}
+      steady_tol:
+        $ref: "#/$defs/nullable_positive"
+        default: null
+        description: Stop before t_end once max |dc/dt| falls below this, s-1; null runs to t_end.
+
+  segregation_drum:
+    type: object
+    description: ADS model parameters of eq. (5).
+    additionalProperties: false
+    required: [diffusivity, percolation_length, initial_fines]
+    properties:
+      diffusivity: {$ref: "#/$defs/nonnegative", description: "Diffusion coefficient D, m2 s-1."}
+      percolation_length:
+        $ref: "#/$defs/nonnegative"
+        description: Percolation length scale S, m.
+      initial_fines:
+        $ref: "#/$defs/fraction"
+        description: Well-mixed initial concentration of small particles c0, 1.
+
+  drum:
+    type: object
+    description: Half-filled quasi-2-D rotating drum.
+    additionalProperties: false
+    required: [geometry, rotation_rate, gravity, material, particles, segregation, flow, ads,
+               figures, sweeps, convergence, reference]
+    properties:
+      geometry:
+        type: object
+        description: Drum geometry.
+        additionalProperties: false
+        required: [radius, fill_fraction]
+        properties:
+          radius: {$ref: "#/$defs/positive", description: "Drum radius R0, m."}
+          fill_fraction:
+            type: number
+            const: 0.5
+            description: >-
+              Filled fraction of the drum volume, 1. Only a half-filled drum is implemented (the
+              free surface through the axis).
+      rotation_rate: {$ref: "#/$defs/positive", description: "Angular speed omega, rad s-1."}
+      gravity: {$ref: "#/$defs/positive", description: "Gravitational acceleration along -y, m s-2."}
+      material: {$ref: "#/$defs/material"}
+      particles: {$ref: "#/$defs/particles"}
+      segregation: {$ref: "#/$defs/segregation_drum"}
+      flow:
+        type: object
+        description: Source of the bulk flow field.
+        additionalProperties: false
+        required: [source]
+        properties:
+          source:
+            enum: [lens, fem]
+            description: >-
+              lens = analytic thin-layer field (granseg.flows.analytic.lens_drum); fem = FEM flow
+              exported on the ADS grid.
+          lens:
+            type: object
+            description: Analytic thin-layer ("lens") drum flow.
+            additionalProperties: false
+            required: [delta0]
+            properties:
+              delta0:
+                $ref: "#/$defs/positive"
+                description: Maximum flowing-layer thickness at the drum centre, m.
+          fem: {$ref: "#/$defs/fem"}
+      ads: {$ref: "#/$defs/ads"}
+      figures:
+        type: object
+        description: Drum figure settings.
+        additionalProperties: false
+        required: [snapshot_times]
+        properties:
+          snapshot_times:
+            type: array
+            minItems: 1
+            items: {$ref: "#/$defs/nonnegative"}
+            description: Times of the Fig. 5 snapshots, s (each at most ads.t_end).
+      sweeps:
+        type: object
+        description: Fig. 7 parameter sweeps, each with the other parameter at its baseline value.
+        additionalProperties: false
+        required: [diffusivity, percolation_length]
+        properties:
+          diffusivity:
+            type: array
+            minItems: 1
+            items: {$ref: "#/$defs/nonnegative"}
+            description: Diffusion coefficients D of Fig. 7a, m2 s-1.
+          percolation_length:
+            type: array
+            minItems: 1
+            items: {$ref: "#/$defs/nonnegative"}
+            description: Percolation lengths S of Fig. 7b, m.
+      convergence:
+        type: object
+        description: ADS grid-dependence study of the baseline case.
+        additionalProperties: false
+        required: [grid_factors]
+        properties:
+          grid_factors:
+            type: array
+            minItems: 2
+            items:
+              type: number
+              exclusiveMinimum: 0
+              maximum: 8
+            description: Factors applied to ads.nx and ads.ny, 1; at least two.
+      reference:
+        type: object
+        description: Optional reference data files (with a provenance header).
+        additionalProperties: false
+        properties:
+          dem_centreline:
+            type: ["string", "null"]
+            description: >-
+              CSV of steady DEM c_s along the centre line (columns delta_over_R0, c_small); null
+              when not available.
+
+  hopper:
+    type: object
+    description: Conical hopper discharge (axisymmetric); consumed by the FEM work.
+    additionalProperties: false
+    required: [geometry, gravity, material, particles, segregation, flow, ads]
+    properties:
+      geometry:
+        type: object
+        description: Hopper geometry.
+        additionalProperties: false
+        required: [half_angle, fill_height, outlet_diameter, cylinder_height, assumed]
+        properties:
+          half_angle:
+            type: number
+            exclusiveMinimum: 0
+            exclusiveMaximum: 90
+            description: Cone half-angle measured from the vertical axis, deg.
+          fill_height: {$ref: "#/$defs/positive", description: "Initial fill height, m."}
+          outlet_diameter: {$ref: "#/$defs/positive", description: "Outlet diameter, m."}
+          cylinder_height:
+            $ref: "#/$defs/nonnegative"
+            description: Height of a cylindrical section above the cone, m (0 = none).
+          assumed:
+            type: boolean
+            description: True when some dimensions are assumptions (see note).
+          note:
+            type: string
+            description: Which values are assumed and why.
+      gravity: {$ref: "#/$defs/positive", description: "Gravitational acceleration along -y, m s-2."}
+      material: {$ref: "#/$defs/material"}
+      particles: {$ref: "#/$defs/particles"}
+      segregation:
+        type: object
+        description: ADS model parameters of eq. (5).
+        additionalProperties: false
+        required: [diffusivity, percolation_length, fines_fractions]
+        properties:
+          diffusivity: {$ref: "#/$defs/nonnegative", description: "Diffusion coefficient D, m2 s-1."}
+          percolation_length:
+            $ref: "#/$defs/nonnegative"
+            description: Percolation length scale S, m.
+          fines_fractions:
+            type: array
+            minItems: 1
+            items: {$ref: "#/$defs/fraction"}
+            description: Initial well-mixed fines mass fractions to simulate, 1.
+      flow:
+        type: object
+        description: Source of the bulk flow field.
+        additionalProperties: false
+        required: [source]
+        properties:
+          source:
+            enum: [fem]
+            description: Hopper flows come from the FEM solver.
+          fem: {$ref: "#/$defs/fem"}
+      ads: {$ref: "#/$defs/ads"}
+      calibration:
+        type: object
+        description: Calibration of S against measured discharge data (paper Fig. 9).
+        additionalProperties: false
+        properties:
+          percolation_length:
+            type: array
+            minItems: 1
+            items: {$ref: "#/$defs/positive"}
+            description: Candidate percolation lengths S, m.
+      reference:
+        type: object
+        description: Optional measured data files (with a provenance header).
+        additionalProperties: false
+        properties:
+          discharge:
+            type: ["string", "null"]
+            description: CSV of measured x_i/x_f vs M/M_total; null when not available.

@@ -1,0 +1,12 @@
+"""Run the ADS verification cases: errors, observed orders, mass errors and wall times."""
+
+from granseg import config, io
+from granseg.ads import verification
+from granseg.plotting.verification import COLUMNS
+
+sm = snakemake  # noqa: F821 (injected by Snakemake)
+log = config.log_to(sm.log[0])
+rows = verification.run_cases(quick=sm.params.quick)
+io.write_csv(rows, sm.output.table, columns=COLUMNS)
+config.write_run_record(sm.output.record, params=dict(sm.params), outputs=[sm.output.table])
+log.info("%d verification rows written to %s", len(rows), sm.output.table)
