@@ -46,8 +46,9 @@ scenes:
         regularisation: 0.03     # s-1, lambda in eta = mu p / sqrt(|D|^2 + lambda^2)
                                  #   (converged answers need lambda <= 0.03 s-1 [measured])
     ads:                         # ADS grid and time integration
-      nx: 240                    # cells across the drum diameter (x along the free surface)
-      ny: 120                    # cells from the wall (y = -R0) to the free surface (y = 0)
+      nx: 240                    # cells across the drum diameter, x in [-R0, R0] (along the surface)
+      ny: 240                    # cells across the drum diameter, y in [-R0, R0]; the material
+                                 #   fills y < 0 (free surface at y = 0)
       scheme: null               # null = granseg.ads.DEFAULT_SCHEME; a name picks another scheme
       dt: null                   # s; null = the solver's stable step
       t_end: 60.0                # s, simulated time (about 7 drum revolutions)

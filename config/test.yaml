@@ -4,8 +4,8 @@
 scenes:
   drum:
     ads:
-      nx: 48                     # cells across the drum diameter
-      ny: 24                     # cells from the wall to the free surface
+      nx: 48                     # cells across the drum diameter, along x
+      ny: 48                     # cells across the drum diameter, along y
       t_end: 6.0                 # s
     figures:
       snapshot_times: [0.0, 2.0, 6.0]  # s

@@ -1,0 +1,117 @@
+"""The Snakemake workflow: planned jobs, config rejection, and what a parameter edit reruns.
+
+Each test works in a temporary copy of the workflow (Snakefile, workflow/, config/), so results/
+of the checkout is never touched. The end-to-end run of the test DAG is in .ci/run, not here; the
+rerun test executes only a microscopic DAG (a 16 x 16 grid, half a second of simulated time).
+"""
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEMAKE = Path(sys.executable).parent / "snakemake"
+ENV = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
+       "NUMBA_NUM_THREADS": "1", "NUMBA_THREADING_LAYER": "workqueue"}
+
+
+@pytest.fixture
+def workdir(tmp_path):
+    shutil.copy(ROOT / "Snakefile", tmp_path)
+    for d in ("workflow", "config"):
+        shutil.copytree(ROOT / d, tmp_path / d, ignore=shutil.ignore_patterns("__pycache__"))
+    return tmp_path
+
+
+def snakemake(workdir, *args, check=True):
+    proc = subprocess.run([str(SNAKEMAKE), "--workflow-profile", "none", *args], cwd=workdir,
+                          env=ENV, capture_output=True, text=True, timeout=600)
+    if check and proc.returncode:
+        raise AssertionError(f"snakemake {' '.join(args)} failed:\n{proc.stdout}\n{proc.stderr}")
+    return proc
+
+
+def planned(workdir, *args) -> dict[str, int]:
+    """Jobs a dry run would execute, by rule (from the 'Job stats' table)."""
+    out = snakemake(workdir, "-n", *args).stdout
+    if "Nothing to be done" in out:
+        return {}
+    table = out.split("Job stats:", 1)[1].split("total", 1)[0]
+    return {m[1]: int(m[2]) for m in re.finditer(r"^(\w+)\s+(\d+)\s*$", table, re.M)}
+
+
+def write_config(workdir, name, override):
+    path = workdir / "config" / name
+    path.write_text(yaml.safe_dump(override))
+    return f"config/{name}"
+
+
+def test_dry_run_of_test_config_plans_the_whole_dag(workdir):
+    jobs = planned(workdir, "--configfile", "config/test.yaml")
+    assert jobs == {
+        "generate_flow_field": 1, "generate_flow_field_on_grid": 1, "solve_segregation": 4,
+        "compare_ads_grids": 1, "run_ads_verification": 1, "plot_ads_verification": 1,
+        "plot_figure_05": 1, "plot_figure_06": 1, "plot_figure_07": 1, "all": 1,
+    }
+
+
+def test_bad_config_stops_the_workflow_naming_the_value(workdir):
+    bad = write_config(workdir, "bad.yaml", {"scenes": {"drum": {"segregation": {
+        "initial_fines": 1.5}}}})
+    proc = snakemake(workdir, "-n", "--configfile", bad, check=False)
+    assert proc.returncode != 0
+    assert "1.5 is greater than the maximum of 1" in proc.stdout + proc.stderr
+
+
+MICRO = {
+    "scenes": {"drum": {
+        "ads": {"nx": 16, "ny": 16, "t_end": 0.5},
+        "figures": {"snapshot_times": [0.0, 0.5]},
+        "sweeps": {"diffusivity": [16.1e-6], "percolation_length": [0.29e-3, 0.58e-3]},
+    }},
+    "figures": {"dpi": 30},
+}
+TARGETS = ["results/figures/fig06.png", "results/figures/fig07.png"]
+
+
+def test_editing_S_sweep_reruns_only_segregation_and_figures(workdir):
+    pytest.importorskip("granseg.ads")
+    micro = write_config(workdir, "micro.yaml", MICRO)
+    snakemake(workdir, "-c1", "--configfile", micro, *TARGETS)
+    assert planned(workdir, "--configfile", micro, *TARGETS) == {}
+
+    # A new S value: one new ADS run and Fig. 7; neither the flow nor Fig. 6 (baseline only).
+    edited = yaml.safe_load(yaml.safe_dump(MICRO))
+    edited["scenes"]["drum"]["sweeps"]["percolation_length"] = [0.29e-3, 0.87e-3]
+    s_edit = write_config(workdir, "s_edit.yaml", edited)
+    assert planned(workdir, "--configfile", s_edit, *TARGETS) == {
+        "solve_segregation": 1, "plot_figure_07": 1}
+
+    # The run parameters reach the runs through params: a new t_end reruns every ADS run and
+    # figure but still not the flow field.
+    edited = yaml.safe_load(yaml.safe_dump(MICRO))
+    edited["scenes"]["drum"]["ads"]["t_end"] = 0.6
+    edited["scenes"]["drum"]["figures"]["snapshot_times"] = [0.0, 0.6]
+    t_edit = write_config(workdir, "t_edit.yaml", edited)
+    assert planned(workdir, "--configfile", t_edit, *TARGETS) == {
+        "solve_segregation": 2, "plot_figure_06": 1, "plot_figure_07": 1}
+
+    # Control: a flow parameter does rerun the flow field, and everything downstream of it.
+    edited = yaml.safe_load(yaml.safe_dump(MICRO))
+    edited["scenes"]["drum"]["flow"] = {"lens": {"delta0": 12.0e-3}}
+    d_edit = write_config(workdir, "d_edit.yaml", edited)
+    assert planned(workdir, "--configfile", d_edit, *TARGETS) == {
+        "generate_flow_field": 1, "solve_segregation": 2, "plot_figure_06": 1,
+        "plot_figure_07": 1}
+
+    # The records beside the results carry the parameters they were made with.
+    record = yaml.safe_load((workdir / "results/drum/segregation/D16.1_S0.58/concentration.yaml")
+                            .read_text())
+    assert record["params"]["percolation_length"] == 0.58e-3
+    assert "results/drum/flow/fields.nc" in record["inputs"]
