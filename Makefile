@@ -2,11 +2,15 @@
 #   make all   - build .venv from environment.lock (if missing or stale), then run `snakemake -c2 all`
 #   make test  - same set-up, then the test suite
 #   make lock  - regenerate environment.lock from requirements.in (needs network access to PyPI)
+# Options: CONFIG=config/test.yaml merges an override over config/config.yaml; CORES=N.
 PYTHON ?= python3
 VENV   := .venv
 STAMP  := $(VENV)/.installed
 CORES  ?= 2
 CONFIG ?=
+# `--configfile=FILE` (with "="): the option takes several files and would swallow the target.
+SNAKEMAKE = $(VENV)/bin/snakemake --workflow-profile workflow/profiles/default -c$(CORES) \
+	$(if $(CONFIG),--configfile=$(CONFIG))
 
 # Threads: the explicit ADS kernels run one numba thread per Snakemake job; workqueue avoids
 # OpenMP spin barriers collapsing on shared 2-core machines.
@@ -18,17 +22,17 @@ export OPENBLAS_NUM_THREADS ?= 1
 .PHONY: all test lint report lock bench clean venv
 
 all: $(STAMP)
-	$(VENV)/bin/snakemake -c$(CORES) $(if $(CONFIG),--configfile $(CONFIG)) all
+	$(SNAKEMAKE) all
 
 test: $(STAMP)
 	$(VENV)/bin/python -m pytest -q
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check src tests benchmarks workflow
-	$(VENV)/bin/snakemake --lint
+	$(SNAKEMAKE) --lint
 
 report: $(STAMP)
-	$(VENV)/bin/snakemake $(if $(CONFIG),--configfile $(CONFIG)) --report results/report.zip
+	$(SNAKEMAKE) --report results/report.zip all
 
 bench: $(STAMP)
 	$(VENV)/bin/python benchmarks/run.py

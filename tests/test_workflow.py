@@ -83,14 +83,14 @@ TARGETS = ["results/figures/fig06.png", "results/figures/fig07.png"]
 def test_editing_S_sweep_reruns_only_segregation_and_figures(workdir):
     pytest.importorskip("granseg.ads")
     micro = write_config(workdir, "micro.yaml", MICRO)
-    snakemake(workdir, "-c1", "--configfile", micro, *TARGETS)
-    assert planned(workdir, "--configfile", micro, *TARGETS) == {}
+    snakemake(workdir, "-c1", *TARGETS, "--configfile", micro)
+    assert planned(workdir, *TARGETS, "--configfile", micro) == {}
 
     # A new S value: one new ADS run and Fig. 7; neither the flow nor Fig. 6 (baseline only).
     edited = yaml.safe_load(yaml.safe_dump(MICRO))
     edited["scenes"]["drum"]["sweeps"]["percolation_length"] = [0.29e-3, 0.87e-3]
     s_edit = write_config(workdir, "s_edit.yaml", edited)
-    assert planned(workdir, "--configfile", s_edit, *TARGETS) == {
+    assert planned(workdir, *TARGETS, "--configfile", s_edit) == {
         "solve_segregation": 1, "plot_figure_07": 1}
 
     # The run parameters reach the runs through params: a new t_end reruns every ADS run and
@@ -99,14 +99,14 @@ def test_editing_S_sweep_reruns_only_segregation_and_figures(workdir):
     edited["scenes"]["drum"]["ads"]["t_end"] = 0.6
     edited["scenes"]["drum"]["figures"]["snapshot_times"] = [0.0, 0.6]
     t_edit = write_config(workdir, "t_edit.yaml", edited)
-    assert planned(workdir, "--configfile", t_edit, *TARGETS) == {
+    assert planned(workdir, *TARGETS, "--configfile", t_edit) == {
         "solve_segregation": 2, "plot_figure_06": 1, "plot_figure_07": 1}
 
     # Control: a flow parameter does rerun the flow field, and everything downstream of it.
     edited = yaml.safe_load(yaml.safe_dump(MICRO))
     edited["scenes"]["drum"]["flow"] = {"lens": {"delta0": 12.0e-3}}
     d_edit = write_config(workdir, "d_edit.yaml", edited)
-    assert planned(workdir, "--configfile", d_edit, *TARGETS) == {
+    assert planned(workdir, *TARGETS, "--configfile", d_edit) == {
         "generate_flow_field": 1, "solve_segregation": 2, "plot_figure_06": 1,
         "plot_figure_07": 1}
 
