@@ -5,7 +5,8 @@ import pytest
 from skfem import MeshTri
 
 from granseg.errors import ConvergenceError
-from granseg.fem.axisym import AxisymFlow, Newtonian, PressureDrucker
+from granseg.fem.axisym import AxisymFlow, Newtonian
+from granseg.fem.rheology import DruckerPrager
 
 
 def _box(n, R=1.0, L=1.0):
@@ -104,7 +105,7 @@ def test_manufactured_observed_order():
 def test_nonconvergence_raises_with_history():
     """A Drucker–Prager solve given one Newton iteration must raise, carrying its residuals."""
     m = _box(4, R=0.02, L=0.05)
-    flow = AxisymFlow(m, PressureDrucker(0.32, 0.01, 1e-2, 1e4), 1500.0, 9.8, walls=("wall",),
+    flow = AxisymFlow(m, DruckerPrager(18.4, regularisation=0.01), 1500.0, 9.8, walls=("wall",),
                       friction={"wall": 0.31})
     with pytest.raises(ConvergenceError, match="residual history"):
         flow.solve(maxiter=1)

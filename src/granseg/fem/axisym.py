@@ -37,6 +37,7 @@ from skfem import (
 )
 
 from ..errors import ConvergenceError, ParameterError
+from .rheology import coulomb_wall
 
 INTORDER = 4
 
@@ -63,7 +64,7 @@ def div_r(u, r):
 
 
 # --------------------------------------------------------------------------------------------
-# viscosity models: eta(gamma2, p) -> (eta, d eta / d gamma2, d eta / d p)
+# reference viscosity model for verification (the granular rheologies live in .rheology)
 # --------------------------------------------------------------------------------------------
 
 
@@ -76,30 +77,6 @@ class Newtonian:
     def __call__(self, gamma2, p):
         one = np.ones_like(gamma2)
         return self.eta * one, 0.0 * one, 0.0 * one
-
-
-@dataclass(frozen=True)
-class PressureDrucker:
-    """Regularised Drucker–Prager viscosity η = η_min + cap(μ p₊ / √(γ̇² + λ²)).
-
-    The cap is harmonic, cap(a) = a η_max / (a + η_max), so η stays smooth and below
-    η_min + η_max. Units: λ in 1/s, viscosities in Pa s, p in Pa.
-    """
-
-    mu: float
-    lam: float
-    eta_min: float
-    eta_max: float
-
-    def __call__(self, gamma2, p):
-        pp = np.maximum(p, 0.0)
-        s = np.sqrt(gamma2 + self.lam**2)
-        a = self.mu * pp / s
-        c = (self.eta_max / (a + self.eta_max)) ** 2
-        eta = self.eta_min + a * self.eta_max / (a + self.eta_max)
-        deta_dg2 = -0.5 * c * a / (s * s)
-        deta_dp = c * self.mu * (p > 0) / s
-        return eta, deta_dg2, deta_dp
 
 
 # --------------------------------------------------------------------------------------------
@@ -230,9 +207,9 @@ class AxisymFlow:
     ----------
     mesh : skfem.MeshTri
         Meridian section, r = mesh.p[0] ≥ 0, z = mesh.p[1]; ``mesh.boundaries`` names facets.
-    rheology : callable
-        ``rheology(gamma2, p) -> (eta, d eta/d gamma2, d eta/d p)`` in Pa s (see
-        :class:`Newtonian`, :class:`PressureDrucker`).
+    rheology : object
+        A rheology of :mod:`granseg.fem.rheology` (``.viscosity(gamma2, p)``) or a callable
+        ``(gamma2, p) -> (eta, d eta/d gamma2, d eta/d p)`` in Pa s (e.g. :class:`Newtonian`).
     rho : float
         Density (kg/m³); multiplies gravity and, if ``inertia``, the convective term.
     gravity : float
@@ -412,7 +389,8 @@ class AxisymFlow:
         r = self.ub.global_coordinates()[0]
         Du = strain(uf, r)
         g2 = 2.0 * ddot(Du, Du)
-        eta, de, dp = self.rheology(g2, pq)
+        visc = getattr(self.rheology, "viscosity", self.rheology)
+        eta, de, dp = visc(g2, pq)
         return uf, pq, g2, eta, de, dp
 
     def residual(self, x, want_jacobian=True):
@@ -430,10 +408,9 @@ class AxisymFlow:
             fp = np.asarray(self.fbp[name].interpolate(p))
             n = np.asarray(self.fbu[name].normals)
             ut = -fu[0] * n[1] + fu[1] * n[0]
-            s = np.sqrt(ut**2 + self.friction_eps**2)
-            pp = np.maximum(fp, 0.0)
-            Ru = Ru + asm(friction_res, self.fbu[name], tau=mu_w * pp * ut / s)
-            fric[name] = (mu_w * pp * self.friction_eps**2 / s**3, mu_w * (fp > 0) * ut / s)
+            tau, dt_ds, dt_dp = coulomb_wall(ut, fp, mu_w, self.friction_eps)
+            Ru = Ru + asm(friction_res, self.fbu[name], tau=tau)
+            fric[name] = (dt_ds, dt_dp)
         R = np.concatenate([Ru, Rp])
         if not want_jacobian:
             return R, None

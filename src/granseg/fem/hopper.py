@@ -1,0 +1,645 @@
+"""Discharge of a conical hopper: quasi-static axisymmetric flow with a descending free surface.
+
+Physics. Dense granular material (bulk density ρ) as an incompressible regularised viscoplastic
+fluid, Drucker–Prager yield |τ| = μ p matched to the Mohr–Coulomb friction angle φ (μ = sin φ,
+cohesion c = 0; :mod:`granseg.fem.rheology`), Coulomb friction μ_w on the cone wall, gravity g
+along −z and inertia ρ (u·∇)u, which sets the flow near the orifice where the pressure (and with
+it the plastic strength) falls to zero. The elastic constants and the dilation angle of the
+paper's elasto-plastic model do not enter a rigid-plastic, isochoric flow model.
+
+Method. Hopper discharge is slow everywhere but in the orifice region, where the material
+adjusts within ~D0 / √(g D0) ≈ 0.05 s, much faster than the surface descends. Each stage of the
+discharge therefore solves the *steady* momentum balance (inertia included) on the current
+material region (:class:`granseg.fem.axisym.AxisymFlow`, Taylor–Hood P2/P1, exact Newton),
+warm-started from the previous stage; the free surface z = h(r, t) then moves by the kinematic
+condition ∂h/∂t = u_z − u_r ∂h/∂r (explicit step limited by a height increment), its contact with
+the wall sliding along the wall, and the vessel is remeshed (gmsh). The discharge rate is the
+outlet mass flux W = ρ ∫ u·n 2π r ds; the discharged mass is W integrated with the same steps, so
+the mass balance (vessel + discharged vs initial) measures the flow's discrete incompressibility
+and the surface update.
+
+Sequence: *settle* (outlet closed; the regularised rigid-plastic model's state at rest is
+hydrostatic with zero velocity), *open the outlet* (traction-free orifice; Newton with
+continuation in the regularisation λ), then the discharge stages. Funnel or mass flow is not
+imposed; it is measured by the flow-mode index (speed next to the wall over speed on the axis at
+mid-height of the cone) and compared with Jenike's conical mass-flow bound.
+
+Assumed dimensions (not in any source available): outlet 25 mm, no cylinder, conical fill to the
+stated fill height; every output records them as ``assumed``.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from .. import io as gio
+from ..errors import ConvergenceError, ParameterError
+from . import export
+from .axisym import AxisymFlow
+from .hopper_mesh import HopperGeometry, axisym_volume, flat_surface, hopper_mesh
+from .rheology import DruckerPrager, MuI
+
+SCENES = {"hopper55": (55.0, 0.105), "hopper15": (15.0, 0.210)}
+ASSUMED = "outlet_diameter=0.025 m, no cylindrical section, conical fill to the stated fill height"
+
+
+@dataclass(frozen=True)
+class HopperConfig:
+    """Parameters of a hopper discharge run (SI units; angles in degrees).
+
+    Geometry defaults follow the paper (half-angle, fill height) and, where it is silent, the
+    assumed values recorded in :data:`ASSUMED`. Material: Table 4 of the paper.
+    """
+
+    half_angle_deg: float = 55.0
+    fill_height: float = 0.105
+    outlet_diameter: float = 0.025
+    cylinder_height: float | None = None
+    density: float = 1500.0
+    friction_angle: float = 18.4
+    cohesion: float = 0.0
+    wall_friction: float = 0.31
+    gravity: float = 9.8
+    rheology: str = "drucker_prager"
+    matching: str = "plane_strain"
+    particle_diameter: float = 2.24e-3
+    particle_density: float = 2520.0
+    regularisation: float = 0.01
+    viscosity_min: float = 0.05
+    friction_eps: float = 1e-4
+    mesh_size: float = 0.005
+    outlet_refine: float = 0.4
+    surface_points: int = 25
+    step_height: float | None = None
+    stop_mass_fraction: float = 0.15
+    max_stages: int = 200
+    steady_window: tuple[float, float] = (0.1, 0.5)
+    grid_dx: float = 1e-3
+    newton_tol: float = 1e-8
+    assumed: str = ASSUMED
+
+    def __post_init__(self):
+        for name in ("density", "gravity", "regularisation", "friction_eps", "mesh_size",
+                     "grid_dx", "particle_diameter", "particle_density"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v > 0):
+                raise ParameterError(f"{name}={v!r} must be positive")
+        if self.wall_friction < 0:
+            raise ParameterError(f"wall_friction={self.wall_friction!r} must be >= 0")
+        if not 0.0 <= self.stop_mass_fraction < 1.0:
+            raise ParameterError(f"stop_mass_fraction={self.stop_mass_fraction!r} not in [0, 1)")
+        if self.surface_points < 4:
+            raise ParameterError(f"surface_points={self.surface_points!r} must be >= 4")
+        if self.rheology not in ("drucker_prager", "mu_i"):
+            raise ParameterError(f"rheology={self.rheology!r}; expected drucker_prager or mu_i")
+        self.geometry  # validates the geometry
+
+    @property
+    def geometry(self) -> HopperGeometry:
+        return HopperGeometry(self.half_angle_deg, self.outlet_diameter, self.fill_height,
+                              self.cylinder_height)
+
+    def material(self, lam: float | None = None):
+        """The rheology object at regularisation ``lam`` (1/s; default the configured one)."""
+        lam = self.regularisation if lam is None else lam
+        if self.rheology == "mu_i":
+            return MuI(friction_angle=self.friction_angle, particle_diameter=self.particle_diameter,
+                       particle_density=self.particle_density, density=self.density,
+                       regularisation=lam, matching=self.matching,
+                       viscosity_min=self.viscosity_min)
+        return DruckerPrager(friction_angle=self.friction_angle, cohesion=self.cohesion,
+                             density=self.density, regularisation=lam, matching=self.matching,
+                             viscosity_min=self.viscosity_min)
+
+    def attrs(self) -> dict:
+        """Flat run parameters for file attributes (``assumed`` included)."""
+        out = {}
+        for k, v in asdict(self).items():
+            out[f"hopper_{k}"] = "none" if v is None else (list(v) if isinstance(v, tuple) else v)
+        out["assumed"] = self.assumed
+        return out
+
+
+def scene_config(scene: str, **overrides) -> HopperConfig:
+    """Default configuration of scene ``hopper55`` or ``hopper15``, with keyword overrides."""
+    if scene not in SCENES:
+        raise ParameterError(f"scene={scene!r}; expected one of {tuple(SCENES)}")
+    angle, height = SCENES[scene]
+    return HopperConfig(half_angle_deg=angle, fill_height=height, **overrides)
+
+
+def jenike_critical_angle(wall_friction: float, effective_angle_deg: float) -> float:
+    """Jenike's conical mass-flow bound θ_c (deg) (approximation used by Leung et al. 2019).
+
+    β = ½[φ_w + asin(sin φ_w / sin δ)], θ_c = 90° − ½ acos[(1 − sin δ)/(2 sin δ)] − β, with
+    φ_w = atan μ_w. Returns NaN where the formula has no solution (δ too small).
+    """
+    phi_w = np.arctan(wall_friction)
+    sd = np.sin(np.radians(effective_angle_deg))
+    with np.errstate(invalid="ignore"):
+        beta = 0.5 * (phi_w + np.arcsin(np.sin(phi_w) / sd))
+        theta = np.pi / 2 - 0.5 * np.arccos((1 - sd) / (2 * sd)) - beta
+    return float(np.degrees(theta))
+
+
+# --------------------------------------------------------------------------------------------
+# one quasi-static stage
+# --------------------------------------------------------------------------------------------
+
+
+def _flow(cfg: HopperConfig, mesh, lam=None, closed=False) -> AxisymFlow:
+    walls = ("wall", "outlet") if closed else ("wall",)
+    return AxisymFlow(mesh, cfg.material(lam), cfg.density, cfg.gravity, axis="axis",
+                      walls=walls, friction={"wall": cfg.wall_friction},
+                      friction_eps=cfg.friction_eps, inertia=True)
+
+
+def _continuation_levels(lam_final: float) -> list[float]:
+    levels = [1.0]
+    while levels[-1] / 3.0 > lam_final * 1.0001:
+        levels.append(levels[-1] / 3.0)
+    levels.append(lam_final)
+    return [lv for lv in levels if lv >= lam_final]
+
+
+def solve_stage(cfg: HopperConfig, mesh, x0=None, *, closed=False, history=None):
+    """Steady flow on ``mesh`` at the configured regularisation.
+
+    Tries Newton from ``x0`` directly; if that fails, continues in λ from 1 1/s down.
+
+    Returns
+    -------
+    flow : AxisymFlow
+    x : ndarray
+        Velocity–pressure state.
+    iterations : int
+        Newton iterations spent.
+    """
+    if x0 is None:
+        flow = _flow(cfg, mesh, closed=closed)
+        x0 = flow.zero_state()
+        x0[flow.nu:] = cfg.density * cfg.gravity * np.maximum(mesh.p[1].max() - mesh.p[1], 0.0)
+    its = 0
+    failures = []
+    try:
+        flow = _flow(cfg, mesh, closed=closed)
+        x, rep = flow.solve(x0, tol=cfg.newton_tol, maxiter=25)
+        return flow, x, rep.iterations
+    except ConvergenceError as exc:
+        failures.append(str(exc))
+    x = x0
+    for lam in _continuation_levels(cfg.regularisation):
+        flow = _flow(cfg, mesh, lam, closed=closed)
+        try:
+            x, rep = flow.solve(x, tol=cfg.newton_tol, maxiter=60)
+        except ConvergenceError as exc:
+            raise ConvergenceError(
+                f"hopper stage did not converge at regularisation {lam:.3g} 1/s "
+                f"({mesh.nelements} elements): {exc}; direct attempt: {failures[0]}"
+            ) from None
+        its += rep.iterations
+    if history is not None:
+        history.append(failures[0])
+    return flow, x, its
+
+
+def transfer(flow_old: AxisymFlow, x_old, flow_new: AxisymFlow):
+    """Interpolate a state onto a new mesh (linear on the P2-split triangles; nearest value for
+    points just outside the old region). Used as the Newton warm start."""
+    import matplotlib.tri as mtri
+
+    u, p = flow_old.split(x_old)
+    snap = export.snapshot_from_p2(flow_old.ub, u, scalars={"p": (flow_old.pb, p)})
+    tri = mtri.Triangulation(snap.points[:, 0], snap.points[:, 1], snap.triangles)
+    finder = tri.get_trifinder()
+
+    def at(values, pts):
+        v = mtri.LinearTriInterpolator(tri, values, trifinder=finder)(pts[0], pts[1])
+        v = np.ma.filled(v.astype(float), np.nan)
+        bad = np.isnan(v)
+        if np.any(bad):
+            d2 = ((pts[0][bad, None] - snap.points[None, :, 0]) ** 2
+                  + (pts[1][bad, None] - snap.points[None, :, 1]) ** 2)
+            v[bad] = values[np.argmin(d2, axis=1)]
+        return v
+
+    x = flow_new.zero_state()
+    loc = flow_new.ub.doflocs
+    x[0:flow_new.nu:2] = at(snap.velocity[:, 0], loc[:, 0::2])
+    x[1:flow_new.nu:2] = at(snap.velocity[:, 1], loc[:, 1::2])
+    x[flow_new.nu:] = at(snap.point_data["p"], flow_new.mesh.p)
+    return flow_new.project(x)
+
+
+def velocity_at(flow: AxisymFlow, x, pts) -> np.ndarray:
+    """Velocity (2, n) (m/s) at points ``pts`` (2, n) inside the mesh (exact P2 evaluation)."""
+    u, _ = flow.split(x)
+    pts = np.array(pts, float)
+    mesh = flow.mesh
+    finder = mesh.element_finder()
+    centroids = mesh.p[:, mesh.t].mean(axis=1)
+    for i in range(pts.shape[1]):
+        try:
+            finder(pts[0, i:i + 1], pts[1, i:i + 1])
+        except ValueError:
+            # a point on (or round-off outside) the boundary: pull it a little towards the
+            # centroid of the nearest triangle, which lies inside that triangle
+            k = int(np.argmin(np.sum((centroids - pts[:, i:i + 1]) ** 2, axis=0)))
+            pts[:, i] += 1e-3 * (centroids[:, k] - pts[:, i])
+    vals = flow.ub.probes(pts) @ u
+    n = pts.shape[1]
+    return np.vstack([vals[:n], vals[n:]])
+
+
+def flow_mode_index(cfg: HopperConfig, flow: AxisymFlow, x, height: float | None = None,
+                    inset: float | None = None) -> float:
+    """Speed next to the wall over speed on the axis at ``height`` (m; default mid-height of the
+    initial fill), the wall point ``inset`` (m; default D0/10) inside the wall along r."""
+    g = cfg.geometry
+    z = 0.5 * cfg.fill_height if height is None else height
+    d = 0.1 * cfg.outlet_diameter if inset is None else inset
+    rw = float(g.wall_radius(z))
+    v = velocity_at(flow, x, np.array([[0.0, rw - d], [z, z]]))
+    speed = np.hypot(v[0], v[1])
+    return float(speed[1] / speed[0]) if speed[0] > 0 else float("nan")
+
+
+def outlet_profile(cfg: HopperConfig, flow: AxisymFlow, x, n: int = 10) -> tuple:
+    """Radii (m) and downward speeds (m/s) at ``n`` points evenly spread across the orifice."""
+    R0 = cfg.geometry.outlet_radius
+    r = R0 * (np.arange(n) + 0.5) / n
+    v = velocity_at(flow, x, np.vstack([r, np.zeros(n)]))
+    return r, -v[1]
+
+
+# --------------------------------------------------------------------------------------------
+# free surface
+# --------------------------------------------------------------------------------------------
+
+
+def _advance_surface(cfg: HopperConfig, surf: np.ndarray, vel: np.ndarray, dt: float):
+    """Kinematic update of the surface polyline; returns the new polyline ending on the wall."""
+    g = cfg.geometry
+    r, h = surf[:, 0], surf[:, 1]
+    dh = np.gradient(h, r)
+    dh[0] = 0.0  # symmetry on the axis
+    h_new = h + dt * (vel[1] - vel[0] * dh)
+    zw = g.wall_height(r)
+    f = h_new - zw
+    if f[-1] <= 0:
+        k = np.nonzero(f > 0)[0]
+        if k.size == 0:
+            raise ConvergenceError("free surface fell below the wall everywhere")
+        i = k[-1]
+        s = f[i] / (f[i] - f[i + 1])
+        rc = r[i] + s * (r[i + 1] - r[i])
+    else:
+        slope = (h_new[-1] - h_new[-2]) / (r[-1] - r[-2])
+        tw = 1.0 / np.tan(np.radians(cfg.half_angle_deg))
+        # h_new[-1] + slope (rc - r[-1]) = (rc - R0) tw
+        rc = (h_new[-1] - slope * r[-1] + g.outlet_radius * tw) / (tw - slope)
+    rc = float(rc)
+    n = cfg.surface_points
+    rn = np.linspace(0.0, rc, n)
+    hn = np.interp(rn, r, h_new)
+    if rc > r[-1]:
+        hn[rn > r[-1]] = h_new[-1] + (rn[rn > r[-1]] - r[-1]) * (h_new[-1] - h_new[-2]) / (
+            r[-1] - r[-2])
+    hn[-1] = float(g.wall_height(rc))
+    return np.column_stack([rn, hn])
+
+
+# --------------------------------------------------------------------------------------------
+# the discharge
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass
+class DischargeResult:
+    """Time series of a discharge run (SI units)."""
+
+    config: HopperConfig
+    times: list = field(default_factory=list)
+    rates: list = field(default_factory=list)
+    vessel_mass: list = field(default_factory=list)
+    discharged_mass: list = field(default_factory=list)
+    surfaces: list = field(default_factory=list)
+    snapshots: list = field(default_factory=list)
+    elements: list = field(default_factory=list)
+    iterations: list = field(default_factory=list)
+    index: list = field(default_factory=list)
+    outlet_speed: list = field(default_factory=list)
+    first_state: tuple | None = None
+    settle_velocity: float = float("nan")
+    wall_time_s: float = 0.0
+
+    @property
+    def initial_mass(self) -> float:
+        return self.vessel_mass[0]
+
+    def mass_balance_error(self) -> float:
+        """max_t |M_vessel + M_discharged − M_0| / M_0."""
+        m = np.asarray(self.vessel_mass) + np.asarray(self.discharged_mass)
+        return float(np.max(np.abs(m - self.initial_mass)) / self.initial_mass)
+
+    def steady_rate(self) -> float:
+        """Median W (kg/s) over stages whose discharged fraction lies in ``steady_window``."""
+        frac = np.asarray(self.discharged_mass) / self.initial_mass
+        lo, hi = self.config.steady_window
+        sel = (frac >= lo) & (frac <= hi)
+        w = np.asarray(self.rates)
+        if not np.any(sel):
+            sel = np.ones_like(frac, bool)
+        return float(np.median(w[sel]))
+
+
+def run_discharge(cfg: HopperConfig, *, keep_snapshots: bool = True, log=None) -> DischargeResult:
+    """Settle, open the outlet and discharge until ``stop_mass_fraction`` of the mass remains.
+
+    Parameters
+    ----------
+    cfg : HopperConfig
+    keep_snapshots : bool
+        Keep the FEM snapshot of every stage (for export).
+    log : callable, optional
+        ``log(str)`` for progress lines.
+
+    Returns
+    -------
+    DischargeResult
+    """
+    t_start = time.perf_counter()
+    say = log or (lambda s: None)
+    res = DischargeResult(cfg)
+    g = cfg.geometry
+    surf = flat_surface(g, n=cfg.surface_points)
+    step_h = cfg.step_height if cfg.step_height is not None else 0.05 * cfg.fill_height
+    mesh = hopper_mesh(g, cfg.mesh_size, surface=surf, outlet_refine=cfg.outlet_refine)
+    # settle: outlet closed
+    flow_c, x, _ = solve_stage(cfg, mesh, closed=True)
+    u, _ = flow_c.split(x)
+    res.settle_velocity = float(np.max(np.abs(u)))
+    say(f"settled: max |u| = {res.settle_velocity:.3e} m/s, {mesh.nelements} elements")
+    # open the outlet
+    flow = _flow(cfg, mesh)
+    flow, x, its = solve_stage(cfg, mesh, flow.project(x))
+    t = 0.0
+    discharged = 0.0
+    m0 = cfg.density * axisym_volume(mesh)
+    for stage in range(cfg.max_stages + 1):
+        W = cfg.density * flow.flux(x, "outlet")
+        mv = cfg.density * axisym_volume(mesh)
+        res.times.append(t)
+        res.rates.append(W)
+        res.vessel_mass.append(mv)
+        res.discharged_mass.append(discharged)
+        res.surfaces.append(surf.copy())
+        res.elements.append(mesh.nelements)
+        res.iterations.append(its)
+        zmid = 0.5 * cfg.fill_height
+        res.index.append(flow_mode_index(cfg, flow, x) if surf[:, 1].min() > zmid + step_h
+                         else float("nan"))
+        res.outlet_speed.append(outlet_profile(cfg, flow, x)[1])
+        if stage == 0:
+            res.first_state = (flow, x)
+        if keep_snapshots:
+            u, p = flow.split(x)
+            res.snapshots.append(export.snapshot_from_p2(flow.ub, u,
+                                                         scalars={"pressure": (flow.pb, p)}))
+        say(f"stage {stage}: t={t:.3f} s W={W:.4f} kg/s M={mv:.4f} kg "
+            f"discharged={discharged:.4f} kg elements={mesh.nelements} newton={its}")
+        if mv <= cfg.stop_mass_fraction * m0 or stage == cfg.max_stages:
+            break
+        # surface velocity (points nudged just inside the material)
+        pts = surf.T.copy()
+        pts[1] -= 1e-7
+        pts[0, -1] -= 1e-7
+        vel = velocity_at(flow, x, pts)
+        rate = vel[1] - vel[0] * np.gradient(surf[:, 1], surf[:, 0])
+        vmax = max(float(np.max(np.abs(rate))), 1e-12)
+        dt = step_h / vmax
+        dr = surf[1, 0] - surf[0, 0]
+        dt = min(dt, 0.5 * dr / max(float(np.max(np.abs(vel[0]))), 1e-12))
+        # do not overshoot the stopping mass by much
+        if W > 0:
+            dt = min(dt, max(mv - cfg.stop_mass_fraction * m0, 0.02 * m0) / W)
+        new = _advance_surface(cfg, surf, vel, dt)
+        if np.any(new[:, 1] <= 0.25 * cfg.outlet_diameter):
+            say("free surface reached the orifice region: discharge ends")
+            break
+        discharged += W * dt
+        t += dt
+        surf = new
+        mesh = hopper_mesh(g, cfg.mesh_size, surface=surf, outlet_refine=cfg.outlet_refine)
+        flow_new = _flow(cfg, mesh)
+        x0 = transfer(flow, x, flow_new)
+        flow, x, its = solve_stage(cfg, mesh, x0)
+    res.wall_time_s = time.perf_counter() - t_start
+    return res
+
+
+# --------------------------------------------------------------------------------------------
+# outputs
+# --------------------------------------------------------------------------------------------
+
+
+def contract_axes(cfg: HopperConfig):
+    """Cell centres (x = r, y = z) of the export grid covering the initial fill (m)."""
+    g = cfg.geometry
+    rmax = float(g.wall_radius(cfg.fill_height))
+    return export.contract_grid(0.0, rmax, 0.0, cfg.fill_height, cfg.grid_dx,
+                                geometry="axisymmetric")
+
+
+def outlet_mask(cfg: HopperConfig, x, y) -> np.ndarray:
+    """Outlet cells (ny, nx): the bottom row of cells inside the orifice radius."""
+    mask = np.zeros((y.size, x.size), bool)
+    dx = x[1] - x[0]
+    mask[0, (x + 0.5 * dx) <= cfg.geometry.outlet_radius + 1e-12] = True
+    return mask
+
+
+def summary(res: DischargeResult, scene: str | None = None) -> dict:
+    """The run's figures (SI units) for ``summary.json``."""
+    cfg = res.config
+    idx = np.asarray(res.index, float)
+    idx = idx[np.isfinite(idx)]
+    return {
+        "scene": scene,
+        "discharge_rate_kg_s": res.steady_rate(),
+        "flow_mode_index": float(res.index[0]),
+        "flow_mode_index_median": float(np.median(idx)) if idx.size else float("nan"),
+        "flow_mode": "mass" if res.index[0] > 0.3 else "funnel",
+        "jenike_critical_half_angle_deg": {
+            str(d): jenike_critical_angle(cfg.wall_friction, d) for d in (25.0, 35.0, 50.0)
+        },
+        "mass_balance_error": res.mass_balance_error(),
+        "initial_mass_kg": res.initial_mass,
+        "final_vessel_mass_kg": res.vessel_mass[-1],
+        "discharged_mass_kg": res.discharged_mass[-1],
+        "discharge_time_s": res.times[-1],
+        "stages": len(res.times),
+        "elements": int(res.elements[0]),
+        "elements_last": int(res.elements[-1]),
+        "newton_iterations_total": int(np.sum(res.iterations)),
+        "settled_max_speed_m_s": res.settle_velocity,
+        "wall_time_s": res.wall_time_s,
+        "assumed": cfg.assumed,
+        "config": {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(cfg).items()},
+    }
+
+
+def plot_speed(res: DischargeResult, path, stages=None) -> Path:
+    """PNG of the velocity magnitude on the FEM mesh at selected stages (mirrored about the axis)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import matplotlib.tri as mtri
+
+    cfg = res.config
+    n = len(res.snapshots)
+    stages = [0, n // 2, n - 1] if stages is None else stages
+    stages = sorted(set(s for s in stages if 0 <= s < n))
+    fig, axes = plt.subplots(1, len(stages), figsize=(4.2 * len(stages), 3.6), squeeze=False)
+    vmax = max(float(np.max(np.hypot(*res.snapshots[s].velocity.T))) for s in stages)
+    for ax, s in zip(axes[0], stages, strict=True):
+        snap = res.snapshots[s]
+        speed = np.hypot(snap.velocity[:, 0], snap.velocity[:, 1])
+        norm = matplotlib.colors.LogNorm(vmin=max(vmax * 1e-4, 1e-9), vmax=vmax)
+        for sign in (1, -1):
+            tri = mtri.Triangulation(sign * snap.points[:, 0], snap.points[:, 1], snap.triangles)
+            cs = ax.tripcolor(tri, np.maximum(speed, vmax * 1e-4), shading="gouraud", norm=norm,
+                              cmap="viridis")
+        ax.set_aspect("equal")
+        ax.set_title(f"t = {res.times[s]:.2f} s, W = {res.rates[s]:.3f} kg/s", fontsize=9)
+        ax.set_xlabel("r (m)")
+    axes[0][0].set_ylabel("z (m)")
+    fig.colorbar(cs, ax=axes[0].tolist(), label="|u| (m/s)")
+    fig.suptitle(f"{cfg.half_angle_deg:g}° hopper, D0 = {cfg.outlet_diameter * 1e3:g} mm "
+                 f"(assumed), index = {res.index[0]:.3f}", fontsize=10)
+    path = Path(path)
+    with gio.atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=130, format="png")
+    plt.close(fig)
+    return path
+
+
+def write_outputs(res: DischargeResult, fields_path, scene: str | None = None) -> dict:
+    """Write the contract file ``fields_path`` and, beside it, native output (``native/*.vtu``
+    + ``.pvd``), ``summary.json``, ``discharge.csv`` (W(t), masses) and ``speed.png``."""
+    cfg = res.config
+    fields_path = Path(fields_path)
+    out = fields_path.parent
+    x, y = contract_axes(cfg)
+    mask = outlet_mask(cfg, x, y)
+    summ = summary(res, scene)
+    attrs = cfg.attrs()
+    attrs.update({k: v for k, v in cfg.material().describe().items() if v is not None})
+    attrs.update(discharge_rate_kg_s=summ["discharge_rate_kg_s"],
+                 flow_mode_index=summ["flow_mode_index"],
+                 mass_balance_error=summ["mass_balance_error"],
+                 method="quasi-static stages (steady Navier-Stokes, regularised Drucker-Prager, "
+                        "Coulomb wall) with kinematic free-surface update")
+    attrs = {k: (int(v) if isinstance(v, bool) else v) for k, v in attrs.items()}
+    times = np.asarray(res.times)
+    if times.size == 1:
+        export.export_flow(fields_path, res.snapshots[0], x, y, geometry="axisymmetric",
+                           outlet=mask, title=f"granseg FEM hopper flow ({scene})", **attrs)
+    else:
+        export.export_flow(fields_path, res.snapshots, x, y, times=times,
+                           geometry="axisymmetric", outlet=mask,
+                           title=f"granseg FEM hopper flow ({scene})", **attrs)
+    export.write_native_series(out / "native" / "flow.pvd", res.snapshots, times)
+    rows = ["time_s,discharge_rate_kg_s,vessel_mass_kg,discharged_mass_kg,flow_mode_index,"
+            "elements"]
+    for i in range(times.size):
+        rows.append(f"{times[i]:.6g},{res.rates[i]:.6g},{res.vessel_mass[i]:.6g},"
+                    f"{res.discharged_mass[i]:.6g},{res.index[i]:.6g},{res.elements[i]}")
+    gio.write_text("\n".join(rows) + "\n", out / "discharge.csv")
+    plot_speed(res, out / "speed.png")
+    gio.write_text(json.dumps(summ, indent=2, default=float) + "\n", out / "summary.json")
+    return summ
+
+
+def run_hopper_scene(scene: str, fields_path, *, log=None, **overrides) -> dict:
+    """Run scene ``hopper55`` / ``hopper15`` and write all its outputs (see :func:`write_outputs`)."""
+    cfg = scene_config(scene, **overrides)
+    res = run_discharge(cfg, log=log)
+    return write_outputs(res, fields_path, scene)
+
+
+# --------------------------------------------------------------------------------------------
+# studies
+# --------------------------------------------------------------------------------------------
+
+
+def _fit_beverloo(D0, W, density, gravity, k, d):
+    """Fit W = C ρ √g (D0 − k d)^n: returns (n, C at the fitted n, C at n = 5/2)."""
+    a = np.asarray(D0) - k * d
+    n, lnc = np.polyfit(np.log(a), np.log(np.asarray(W) / (density * np.sqrt(gravity))), 1)
+    c25 = float(np.exp(np.mean(np.log(np.asarray(W) / (density * np.sqrt(gravity) * a**2.5)))))
+    return float(n), float(np.exp(lnc)), c25
+
+
+def beverloo_study(cfg: HopperConfig, diameters=(0.020, 0.025, 0.030), *, k: float = 1.5,
+                   stop_mass_fraction: float = 0.5, log=None) -> dict:
+    """Steady-phase discharge rates for several outlet diameters and the Beverloo fit.
+
+    Each run discharges until ``stop_mass_fraction`` of the mass remains; W is the median over
+    the steady window of the configuration.
+    """
+    rates, walls = [], []
+    for D0 in diameters:
+        c = replace(cfg, outlet_diameter=float(D0), stop_mass_fraction=stop_mass_fraction)
+        r = run_discharge(c, keep_snapshots=False, log=log)
+        rates.append(r.steady_rate())
+        walls.append(r.wall_time_s)
+    n, c_fit, c25 = _fit_beverloo(diameters, rates, cfg.density, cfg.gravity, k,
+                                  cfg.particle_diameter)
+    n0, _, c0 = _fit_beverloo(diameters, rates, cfg.density, cfg.gravity, 0.0,
+                              cfg.particle_diameter)
+    return {
+        "outlet_diameters_m": [float(d) for d in diameters],
+        "discharge_rates_kg_s": rates,
+        "beverloo_k": k,
+        "particle_diameter_m": cfg.particle_diameter,
+        "fitted_exponent": n,
+        "fitted_C_free_exponent": c_fit,
+        "C_at_exponent_2.5": c25,
+        "fitted_exponent_k0": n0,
+        "C_at_exponent_2.5_k0": c0,
+        "beverloo_C_reference": 0.58,
+        "wall_time_s": walls,
+    }
+
+
+def mesh_study(cfg: HopperConfig, sizes=(0.008, 0.0057, 0.004), *, n_points: int = 10) -> dict:
+    """Table 1 hopper row: the open-outlet flow on successively finer meshes.
+
+    For each level: element count, wall time of the settle + open-outlet solve, the downward speed
+    at ``n_points`` points across the orifice, and the mean relative difference of those speeds to
+    the next finer level (the paper's "averaged velocity difference").
+    """
+    levels = []
+    for h in sizes:
+        c = replace(cfg, mesh_size=float(h))
+        t0 = time.perf_counter()
+        mesh = hopper_mesh(c.geometry, c.mesh_size, outlet_refine=c.outlet_refine)
+        flow, x, _ = solve_stage(c, mesh, closed=True)
+        flow2 = _flow(c, mesh)
+        flow2, x, _ = solve_stage(c, mesh, flow2.project(x))
+        wall = time.perf_counter() - t0
+        r, v = outlet_profile(c, flow2, x, n_points)
+        levels.append({"mesh_size_m": float(h), "elements": int(mesh.nelements),
+                       "wall_time_s": wall, "outlet_speed_m_s": v.tolist(),
+                       "discharge_rate_kg_s": c.density * flow2.flux(x, "outlet")})
+    for a, b in zip(levels[:-1], levels[1:], strict=True):
+        va, vb = np.asarray(a["outlet_speed_m_s"]), np.asarray(b["outlet_speed_m_s"])
+        a["difference_to_next"] = float(np.mean(np.abs(va - vb) / np.abs(vb)))
+    return {"levels": levels, "points": n_points}

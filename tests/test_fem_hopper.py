@@ -1,0 +1,109 @@
+"""Hopper scenes: mesh from parameters, error reporting, contract export (granseg.fem.hopper)."""
+
+import json
+
+import numpy as np
+import pytest
+
+from granseg.errors import ConvergenceError, ParameterError
+from granseg.fem import hopper
+from granseg.fem.hopper_mesh import HopperGeometry, axisym_volume, hopper_mesh
+from granseg.io import load_flow
+
+
+@pytest.mark.parametrize("angle, height, d0", [(55.0, 0.105, 0.025), (15.0, 0.21, 0.02)])
+def test_mesh_boundaries_and_dimensions(angle, height, d0):
+    g = HopperGeometry(angle, d0, height)
+    m = hopper_mesh(g, 0.01)
+    assert set(m.boundaries) == {"axis", "outlet", "wall", "surface"}
+    nodes = {k: np.unique(m.facets[:, f]) for k, f in m.boundaries.items()}
+    # every boundary facet is named exactly once
+    named = np.concatenate(list(m.boundaries.values()))
+    assert np.array_equal(np.sort(named), np.sort(m.boundary_facets()))
+    r, z = m.p
+    assert np.allclose(z[nodes["outlet"]], 0.0)
+    assert r[nodes["outlet"]].max() == pytest.approx(d0 / 2, rel=1e-12)
+    assert np.allclose(r[nodes["axis"]], 0.0)
+    assert np.allclose(z[nodes["surface"]], height)
+    # the wall rises at the half-angle from the vertical
+    wn = nodes["wall"]
+    ang = np.degrees(np.arctan2(r[wn] - d0 / 2, z[wn]))[z[wn] > 0]
+    assert np.allclose(ang, angle, atol=1e-9)
+    # volume of the frustum of revolution
+    R1 = d0 / 2 + height * np.tan(np.radians(angle))
+    exact = np.pi / 3 * height * ((d0 / 2) ** 2 + d0 / 2 * R1 + R1**2)
+    assert axisym_volume(m) == pytest.approx(exact, rel=1e-12)
+
+
+def test_mesh_size_parameter_refines():
+    g = HopperGeometry(15.0, 0.025, 0.21)
+    assert hopper_mesh(g, 0.005).nelements > 2.5 * hopper_mesh(g, 0.01).nelements
+
+
+@pytest.mark.parametrize("kwargs", [dict(half_angle_deg=95.0), dict(outlet_diameter=-0.01),
+                                    dict(fill_height=0.0)])
+def test_bad_geometry_one_line_error(kwargs):
+    base = dict(half_angle_deg=55.0, outlet_diameter=0.025, fill_height=0.105)
+    base.update(kwargs)
+    with pytest.raises(ParameterError) as err:
+        HopperGeometry(**base)
+    assert "\n" not in str(err.value)
+    assert repr(next(iter(kwargs.values()))) in str(err.value)
+
+
+def test_nonconvergence_is_an_error():
+    """An unreachable Newton tolerance must end in ConvergenceError with the residual history,
+    never in a silently returned state."""
+    cfg = hopper.scene_config("hopper55", mesh_size=0.03, newton_tol=1e-30)
+    mesh = hopper_mesh(cfg.geometry, cfg.mesh_size)
+    with pytest.raises(ConvergenceError, match="residual history"):
+        hopper.solve_stage(cfg, mesh)
+
+
+def test_jenike_bound_classifies_the_two_hoppers():
+    for delta in (25.0, 35.0, 50.0):
+        theta_c = hopper.jenike_critical_angle(0.31, delta)
+        assert 15.0 < theta_c < 55.0
+
+
+@pytest.fixture(scope="module")
+def small_run(tmp_path_factory):
+    cfg = hopper.scene_config("hopper55", mesh_size=0.012, max_stages=2, grid_dx=0.004,
+                              step_height=0.01)
+    res = hopper.run_discharge(cfg)
+    out = tmp_path_factory.mktemp("hopper55") / "flow" / "fields.nc"
+    summ = hopper.write_outputs(res, out, "hopper55")
+    return cfg, res, out, summ
+
+
+def test_export_passes_contract(small_run):
+    cfg, res, path, summ = small_run
+    ff = load_flow(path)
+    assert ff.geometry == "axisymmetric"
+    assert ff.x[0] == pytest.approx(ff.dx / 2)
+    assert ff.time.size == len(res.times) == 3
+    assert ff.outlet is not None and ff.outlet.any()
+    rows, cols = np.nonzero(ff.outlet)
+    assert set(rows) == {0}
+    assert ff.x[cols].max() + ff.dx / 2 <= cfg.outlet_diameter / 2 + 1e-12
+    assert "assumed" in ff.attrs and "outlet" in ff.attrs["assumed"]
+    # the exported material volume matches the FEM vessel volume (r-weighted cells)
+    vol = np.sum(ff.material_fraction[0] * 2 * np.pi * ff.x[None, :] * ff.dx * ff.dy)
+    assert vol == pytest.approx(res.vessel_mass[0] / cfg.density, rel=0.02)
+    # material leaves through the outlet cells
+    assert np.all(ff.velocity_y[0][ff.outlet] < 0)
+
+
+def test_outputs_and_mass_balance(small_run):
+    cfg, res, path, summ = small_run
+    out = path.parent
+    on_disk = json.loads((out / "summary.json").read_text())
+    for key in ("discharge_rate_kg_s", "flow_mode_index", "mass_balance_error", "elements",
+                "wall_time_s"):
+        assert key in on_disk
+    assert (out / "speed.png").stat().st_size > 0
+    assert (out / "native" / "flow.pvd").is_file()
+    assert on_disk["discharge_rate_kg_s"] > 0
+    assert on_disk["mass_balance_error"] < 0.01
+    # the surface descended: the vessel lost mass every stage
+    assert np.all(np.diff(res.vessel_mass) < 0)
