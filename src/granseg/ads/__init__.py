@@ -1,0 +1,22 @@
+"""Advection-diffusion-segregation (ADS) solver for the fines concentration.
+
+Public API: :data:`SCHEMES` (name -> scheme), :data:`DEFAULT_SCHEME`, :func:`solve` (flow field
+-> concentration dataset), :func:`run` (file -> file, atomic) and the verification suite
+:mod:`granseg.ads.verification`. Modules: :mod:`~granseg.ads.grid` (finite-volume grid, face
+fluxes, projection), :mod:`~granseg.ads.schemes` (registry), :mod:`~granseg.ads.kernels`
+(numba loops), :mod:`~granseg.ads.lw_numpy`, :mod:`~granseg.ads.stepping` (problem, steppers,
+time marching), :mod:`~granseg.ads.solver`.
+"""
+
+from .schemes import DEFAULT_SCHEME, SCHEMES
+from .solver import run, solve
+
+__all__ = ["DEFAULT_SCHEME", "SCHEMES", "run", "solve", "verification"]
+
+
+def __getattr__(name):
+    if name == "verification":
+        from . import verification
+
+        return verification
+    raise AttributeError(name)

@@ -1,0 +1,229 @@
+"""Compiled (numba, single-thread) hot loops of the ADS schemes.
+
+Finite-volume kernels work on fines concentration ``c`` (ny, nx), a material mask, face volume
+fluxes ``Fx`` (ny, nx+1) / ``Fy`` (ny+1, nx), diffusive conductances ``K = D A / h`` and
+percolation conductances ``W = S |gamma| A`` (y-faces), all zero on closed faces. The net
+upward/rightward fines transport through a face is
+
+    F c_face - K (c_R - c_L) - W c_above,face (1 - c_below,face)        (y-faces)
+
+where ``c_face`` is the upwind value (first order) or the upwind value plus half a limited slope
+(MUSCL, second order). The paper's Lax-Wendroff finite-difference update is
+:func:`lw_step` (numba) and :mod:`granseg.ads.lw_numpy` (plain NumPy, identical algebra).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+#: limiter ids understood by the kernels
+LIMITERS = {"vanleer": 0, "minmod": 1, "mc": 2}
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _limit(a, b, lim):
+    """Limited slope from one-sided differences ``a``, ``b``; ``|s| <= 2 min(|a|, |b|)``."""
+    if a * b <= 0.0:
+        return 0.0
+    if lim == 0:
+        return 2.0 * a * b / (a + b)
+    if lim == 1:
+        return a if abs(a) < abs(b) else b
+    m = 0.5 * (a + b)
+    s = 1.0 if a > 0 else -1.0
+    return s * min(abs(m), 2.0 * abs(a), 2.0 * abs(b))
+
+
+@njit(cache=True, error_model="numpy")
+def fv_rhs(c, act, Fx, Kx, Fy, Ky, Wy, sink, periodic, order, lim, dq):
+    """Rate of change of fines volume per cell, ``dq`` (volume/s), for concentration ``c``.
+
+    ``sink`` (ny, nx) is the bulk volume outflow rate of outlet cells (zero elsewhere); it removes
+    fines at rate ``sink * c``.
+    """
+    ny, nx = c.shape
+    for i in range(ny):
+        for j in range(nx):
+            dq[i, j] = -sink[i, j] * c[i, j]
+    j0 = 0 if periodic else 1
+    for i in range(ny):
+        for jf in range(j0, nx):
+            F = Fx[i, jf]
+            K = Kx[i, jf]
+            if F == 0.0 and K == 0.0:
+                continue
+            l = jf - 1 if jf > 0 else nx - 1
+            r = jf
+            cl = c[i, l]
+            cr = c[i, r]
+            if F > 0.0:
+                cf = cl
+                if order == 2:
+                    ll = l - 1
+                    if ll < 0:
+                        ll = nx - 1 if periodic else -1
+                    if ll >= 0 and act[i, ll]:
+                        cf = cl + 0.5 * _limit(cl - c[i, ll], cr - cl, lim)
+            else:
+                cf = cr
+                if order == 2:
+                    rr = r + 1
+                    if rr >= nx:
+                        rr = 0 if periodic else -1
+                    if rr >= 0 and act[i, rr]:
+                        cf = cr - 0.5 * _limit(c[i, rr] - cr, cr - cl, lim)
+            flux = F * cf - K * (cr - cl)
+            dq[i, l] -= flux
+            dq[i, r] += flux
+    for i in range(1, ny):
+        b = i - 1
+        for j in range(nx):
+            F = Fy[i, j]
+            K = Ky[i, j]
+            W = Wy[i, j]
+            if F == 0.0 and K == 0.0 and W == 0.0:
+                continue
+            cb = c[b, j]
+            ca = c[i, j]
+            has_bb = order == 2 and b >= 1 and act[b - 1, j]
+            has_aa = order == 2 and i + 1 < ny and act[i + 1, j]
+            if F > 0.0:
+                cf = cb
+                if has_bb:
+                    cf = cb + 0.5 * _limit(cb - c[b - 1, j], ca - cb, lim)
+            else:
+                cf = ca
+                if has_aa:
+                    cf = ca - 0.5 * _limit(c[i + 1, j] - ca, ca - cb, lim)
+            perc = 0.0
+            if W > 0.0:
+                caf = ca
+                cbf = cb
+                if has_aa:
+                    caf = ca - 0.5 * _limit(ca - cb, c[i + 1, j] - ca, lim)
+                if has_bb:
+                    cbf = cb + 0.5 * _limit(cb - c[b - 1, j], ca - cb, lim)
+                perc = W * caf * (1.0 - cbf)
+            flux = F * cf - K * (ca - cb) - perc
+            dq[b, j] -= flux
+            dq[i, j] += flux
+
+
+@njit(cache=True, error_model="numpy")
+def fv_step(c, invm, act, Fx, Kx, Fy, Ky, Wy, sink, periodic, order, lim, dt, stages, c1, dq):
+    """Advance ``c`` in place by one step of forward Euler (``stages == 1``) or SSP-RK2
+    (Shu-Osher, ``stages == 2``) for a fixed material volume ``m = 1 / invm`` per cell.
+
+    Returns ``max |c_new - c_old| / dt`` over material cells (1/s).
+    """
+    ny, nx = c.shape
+    fv_rhs(c, act, Fx, Kx, Fy, Ky, Wy, sink, periodic, order, lim, dq)
+    for i in range(ny):
+        for j in range(nx):
+            c1[i, j] = c[i, j] + dt * dq[i, j] * invm[i, j] if act[i, j] else c[i, j]
+    if stages == 2:
+        fv_rhs(c1, act, Fx, Kx, Fy, Ky, Wy, sink, periodic, order, lim, dq)
+    rate = 0.0
+    for i in range(ny):
+        for j in range(nx):
+            if act[i, j]:
+                if stages == 2:
+                    new = 0.5 * c[i, j] + 0.5 * (c1[i, j] + dt * dq[i, j] * invm[i, j])
+                else:
+                    new = c1[i, j]
+                d = abs(new - c[i, j])
+                if not d <= rate:  # also catches NaN
+                    rate = d
+                c[i, j] = new
+    return rate / dt
+
+
+@njit(cache=True, error_model="numpy")
+def fv_step_variable(q, m, act, Fx0, Fy0, Fx1, Fy1, sink0, sink1, Kx, Ky, Wy0, Wy1,
+                     periodic, order, lim, dt, c, dq, q1, m1, c1, mfloor):
+    """SSP-RK2 step of fines volume ``q`` and material volume ``m`` with fluxes varying linearly
+    from the ``*0`` arrays (start of step) to the ``*1`` arrays (end of step).
+
+    ``dm = -div F - sink``; exchange fluxes (diffusion, percolation) are scaled by the smaller
+    fill ``m / V`` of the two cells via ``Kx, Ky, Wy`` prepared by the caller. Cells with
+    ``m <= mfloor`` keep ``c`` unchanged. Returns the discharged (bulk, fines) volumes.
+    """
+    ny, nx = q.shape
+    out_m = 0.0
+    out_q = 0.0
+    for i in range(ny):
+        for j in range(nx):
+            c[i, j] = q[i, j] / m[i, j] if m[i, j] > mfloor[i, j] else 0.0
+    fv_rhs(c, act, Fx0, Kx, Fy0, Ky, Wy0, sink0, periodic, order, lim, dq)
+    div = Fx0[:, 1:] - Fx0[:, :-1] + Fy0[1:, :] - Fy0[:-1, :]
+    for i in range(ny):
+        for j in range(nx):
+            q1[i, j] = q[i, j] + dt * dq[i, j]
+            m1[i, j] = m[i, j] - dt * (div[i, j] + sink0[i, j])
+            c1[i, j] = q1[i, j] / m1[i, j] if m1[i, j] > mfloor[i, j] else 0.0
+            out_m += 0.5 * dt * sink0[i, j]
+            out_q += 0.5 * dt * sink0[i, j] * c[i, j]
+    fv_rhs(c1, act, Fx1, Kx, Fy1, Ky, Wy1, sink1, periodic, order, lim, dq)
+    div = Fx1[:, 1:] - Fx1[:, :-1] + Fy1[1:, :] - Fy1[:-1, :]
+    for i in range(ny):
+        for j in range(nx):
+            q[i, j] = 0.5 * q[i, j] + 0.5 * (q1[i, j] + dt * dq[i, j])
+            m[i, j] = 0.5 * m[i, j] + 0.5 * (m1[i, j] - dt * (div[i, j] + sink1[i, j]))
+            out_m += 0.5 * dt * sink1[i, j]
+            out_q += 0.5 * dt * sink1[i, j] * c1[i, j]
+    return out_m, out_q
+
+
+@njit(cache=True, error_model="numpy")
+def lw_step(c, interior, nux, nuy, mux, muy, A1, B1, sdt, dy, periodic, bi, bj, si, sj,
+            active, out):
+    """One step of the paper's Lax-Wendroff scheme, eq. (6), for fines (upper sign of eq. 2).
+
+    ``nux = v_x dt/dx``, ``nuy = v_y dt/dy`` (eqs. 7-8 with constant D), ``mux = D dt/dx^2``,
+    ``muy = D dt/dy^2`` (eqs. 9-10), ``A1 = Delta_y |Delta_y v_x|`` (eq. 19),
+    ``B1 = |Delta_y v_x|`` (eq. 18), ``sdt = S dt``. Interior nodes take eq. (6); boundary node
+    ``(bi, bj)`` then copies interior node ``(si, sj)``; every material node is clipped to [0, 1].
+    The result goes to ``out``.
+    """
+    ny, nx = c.shape
+    for i in range(ny):
+        for j in range(nx):
+            out[i, j] = c[i, j]
+    for i in range(1, ny - 1):
+        for j in range(nx):
+            if not interior[i, j]:
+                continue
+            jm = j - 1 if j > 0 else nx - 1
+            jp = j + 1 if j < nx - 1 else 0
+            cc = c[i, j]
+            dx0 = 0.5 * (c[i, jp] - c[i, jm])
+            dy0 = 0.5 * (c[i + 1, j] - c[i - 1, j])
+            dxx = c[i, jp] - 2.0 * cc + c[i, jm]
+            dyy = c[i + 1, j] - 2.0 * cc + c[i - 1, j]
+            dxy = 0.25 * (c[i + 1, jp] - c[i - 1, jp] - c[i + 1, jm] + c[i - 1, jm])
+            vx = nux[i, j]
+            vy = nuy[i, j]
+            dyc = (c[i + 1, j] - c[i - 1, j]) / (2.0 * dy)
+            out[i, j] = (
+                cc
+                - (vx * dx0 - (0.5 * vx * vx + mux) * dxx)
+                - (vy * dy0 - (0.5 * vy * vy + muy) * dyy)
+                + vx * vy * dxy
+                + sdt * (A1[i, j] * (1.0 - cc) * cc + B1[i, j] * (1.0 - 2.0 * cc) * dyc)
+            )
+    for k in range(bi.size):
+        out[bi[k], bj[k]] = out[si[k], sj[k]]
+    for i in range(ny):
+        for j in range(nx):
+            if active[i, j]:
+                v = out[i, j]
+                if v < 0.0:
+                    out[i, j] = 0.0
+                elif v > 1.0:
+                    out[i, j] = 1.0
+
+
+def empty_like(c):
+    """Work array helper (float64, same shape)."""
+    return np.empty_like(c, dtype=np.float64)

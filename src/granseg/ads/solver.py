@@ -1,0 +1,365 @@
+"""Solve the ADS equation for the fines concentration in a given bulk flow field.
+
+PDE (paper eq. 5, fines ``c = c_s``, percolating along ``-y``), in conservative form
+
+    dc/dt + div(v c) = div(D grad c) + d/dy[ S |gamma| (1 - c) c ]
+
+on the material cells of the contract's cell-centred grid (finite volumes, planar or
+axisymmetric, optionally periodic in ``x``), with zero flux through walls and material
+boundaries. ``|gamma|`` is ``|dv_x/dy|`` (paper eq. 3, ``shear="dvx_dy"``) or the strain-rate
+magnitude ``sqrt(2 D:D)`` (``shear="magnitude"``). Face volume fluxes are projected to be exactly
+divergence-free on the material cells before transport (see :mod:`granseg.ads.grid`); the
+schemes are in :mod:`granseg.ads.schemes`.
+"""
+
+from __future__ import annotations
+
+import sys
+import tempfile
+import time as _time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from .. import io, metadata
+from ..errors import ContractError, ParameterError, StabilityError
+from . import schemes as _schemes
+from .grid import SHEAR_DEFINITIONS, Grid, Projector
+from .stepping import Problem, march
+
+#: Automatic time step as a fraction of the scheme's stability limit.
+SAFETY = 0.9
+#: Default material threshold on ``material_fraction``.
+MATERIAL_THRESHOLD = 0.5
+
+
+def _number(name, value, unit, *, positive=False, allow_none=False):
+    if value is None and allow_none:
+        return None
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} must be a number ({unit}), got {value!r}") from None
+    if not np.isfinite(v) or v < 0 or (positive and v == 0):
+        kind = "positive" if positive else "non-negative"
+        raise ParameterError(f"{name} must be a {kind} finite number ({unit}), got {value!r}")
+    return v
+
+
+def as_flow(flow) -> io.FlowField:
+    """A validated :class:`~granseg.io.FlowField` from a FlowField, a path or a dataset."""
+    if isinstance(flow, io.FlowField):
+        return flow
+    if isinstance(flow, xr.Dataset):
+        with tempfile.TemporaryDirectory() as d:
+            p = Path(d) / "flow.nc"
+            io.write_netcdf(flow, p)
+            f = io.load_flow(p)
+        f.path, f.checksum = None, None
+        return f
+    if isinstance(flow, (str, Path)):
+        return io.load_flow(flow)
+    raise ParameterError(
+        f"flow must be a FlowField, a dataset or a path, got {type(flow).__name__}"
+    )
+
+
+def initial_state(initial_fines, flow: io.FlowField, active: np.ndarray) -> tuple[np.ndarray, str]:
+    """Initial fines concentration ``(ny, nx)`` (0 outside material) and its description."""
+    shape = flow.shape
+    if isinstance(initial_fines, (str, Path)):
+        c = io.load_concentration(initial_fines, flow.x, flow.y)
+        what = f"file {initial_fines}"
+    elif np.ndim(initial_fines) == 0:
+        c0 = _number("initial_fines", initial_fines, "1")
+        if c0 > 1:
+            raise ParameterError(f"initial_fines must lie in [0, 1], got {initial_fines!r}")
+        return np.where(active, c0, 0.0), repr(c0)
+    else:
+        c = np.asarray(initial_fines, float)
+        what = "array"
+        if c.shape != shape:
+            raise ParameterError(f"initial_fines array has shape {c.shape}, expected {shape}")
+    vals = c[active]
+    bad = ~np.isfinite(vals) | (vals < 0) | (vals > 1)
+    if np.any(bad):
+        i, j = (a[bad][0] for a in np.nonzero(active))
+        raise ParameterError(
+            f"initial_fines ({what}) has value {c[i, j]!r} at y={flow.y[i]:.6g} m, "
+            f"x={flow.x[j]:.6g} m inside the material; expected a number in [0, 1]"
+        )
+    return np.where(active, c, 0.0), what
+
+
+def _output_times(t_end, output_every, output_times):
+    if output_times is not None:
+        ts = np.unique(np.asarray(output_times, float).ravel())
+        if ts.size == 0 or not np.all(np.isfinite(ts)) or ts[0] < 0 or ts[-1] > t_end * (1 + 1e-12):
+            raise ParameterError(
+                f"output_times must be finite and within [0, t_end={t_end!r}] s, got "
+                f"{np.asarray(output_times).tolist()!r}"
+            )
+        return ts
+    if output_every is not None:
+        every = _number("output_every", output_every, "s", positive=True)
+        n = int(np.floor(t_end / every * (1 + 1e-12)))
+        ts = every * np.arange(n + 1)
+        if t_end - ts[-1] > 1e-9 * every:
+            ts = np.append(ts, t_end)
+        return ts
+    return np.array([0.0, t_end])
+
+
+def _divergence_stats(grid, Fx, Fy, active):
+    div = grid.divergence(Fx, Fy)
+    tot = np.abs(Fx).sum() + np.abs(Fy).sum()
+    rel = float(np.abs(div[active]).sum() / tot) if tot > 0 else 0.0
+    per_s = float(np.max(np.abs(div[active]) / grid.V[active], initial=0.0))
+    return rel, per_s
+
+
+def build_problem(flow: io.FlowField, *, D: float, S: float, shear: str, threshold: float,
+                  project: bool = True):
+    """Discretise ``flow``: material mask, projected face fluxes, face shear; plus diagnostics."""
+    grid = Grid(flow.x, flow.y, flow.geometry, flow.periodic_x)
+    phi = flow.material_fraction
+    active = (phi >= threshold).any(axis=0) if phi.shape[0] > 1 else phi[0] >= threshold
+    if not active.any():
+        raise ContractError(
+            f"{flow.path or 'flow field'}: no cell has material_fraction >= {threshold!r}"
+        )
+    ox, oy = grid.open_faces(active)
+    proj = Projector(grid, active, ox, oy) if project else None
+    nt = phi.shape[0]
+    Fxs, Fys, gys = [], [], []
+    before, after = [], []
+    for k in range(nt):
+        Fx, Fy = grid.face_fluxes(flow.velocity_x[k], flow.velocity_y[k], ox, oy)
+        before.append(_divergence_stats(grid, Fx, Fy, active))
+        if proj is not None:
+            Fx, Fy = proj.project(Fx, Fy)
+            after.append(_divergence_stats(grid, Fx, Fy, active))
+        Fxs.append(Fx)
+        Fys.append(Fy)
+        gys.append(grid.face_shear(flow.velocity_x[k], flow.velocity_y[k], active, oy, shear))
+    problem = Problem(
+        grid=grid, active=active, times=np.asarray(flow.time, float), Fx=np.array(Fxs),
+        Fy=np.array(Fys), gy=np.array(gys), vx=flow.velocity_x, vy=flow.velocity_y, D=D, S=S,
+        shear=shear, outlet=flow.outlet,
+    )
+    diag = {
+        "flow_divergence_before_projection_rel_l1": max(b[0] for b in before),
+        "flow_divergence_before_projection_max_per_s": max(b[1] for b in before),
+        "flow_divergence_after_projection_rel_l1": max((a[0] for a in after), default=np.nan),
+        "material_components": proj.ncomp if proj is not None else -1,
+    }
+    return problem, diag
+
+
+class _Progress:
+    """Throttled progress reports: simulated time, steps, ETA (to stderr or a callable)."""
+
+    def __init__(self, progress, t_end, interval=2.0):
+        self.fn = progress if callable(progress) else (self._print if progress else None)
+        self.t_end, self.interval = t_end, interval
+        self.start = self.last = _time.perf_counter()
+
+    @staticmethod
+    def _print(info):
+        eta = info["eta_s"]
+        print(
+            f"ads: t = {info['t']:.5g} / {info['t_end']:.5g} s, {info['steps']} steps, "
+            f"ETA {eta:.0f} s" if np.isfinite(eta) else "ETA ?",
+            file=sys.stderr, flush=True,
+        )
+
+    def __call__(self, t, steps, force=False):
+        if self.fn is None:
+            return
+        now = _time.perf_counter()
+        if not force and now - self.last < self.interval:
+            return
+        self.last = now
+        el = now - self.start
+        eta = el * (self.t_end - t) / t if t > 0 else float("inf")
+        self.fn({"t": t, "t_end": self.t_end, "steps": steps, "elapsed_s": el, "eta_s": eta})
+
+
+def solve(
+    flow, *, diffusivity, percolation_length, initial_fines, t_end, output_every=None,
+    output_times=None, scheme=_schemes.DEFAULT_SCHEME, dt=None, shear="dvx_dy", steady_tol=None,
+    progress=None, material_threshold=MATERIAL_THRESHOLD,
+) -> xr.Dataset:
+    """Transport the fines concentration through ``flow`` and return the concentration dataset.
+
+    Parameters
+    ----------
+    flow : FlowField, path or xarray.Dataset
+        Contract flow field (validated on reading).
+    diffusivity : float
+        Diffusion coefficient ``D`` (m^2/s), >= 0.
+    percolation_length : float
+        Percolation length scale ``S`` (m), >= 0.
+    initial_fines : float, path or array
+        Initial fines concentration: a number in [0, 1] (well mixed), the path of a
+        concentration file on the same grid (its last time is used) or a ``(ny, nx)`` array.
+    t_end : float
+        Simulated end time (s), > 0; the run starts at ``t = 0`` on the flow file's clock.
+    output_every, output_times : float or sequence, optional
+        Output interval (s) or explicit output instants in ``[0, t_end]``; default ``0`` and
+        ``t_end``.
+    scheme : str
+        A name in :data:`granseg.ads.SCHEMES`.
+    dt : float, optional
+        Fixed time step (s); default ``SAFETY`` times the scheme's stability limit. A step above
+        the limit raises :class:`StabilityError` quoting the limit.
+    shear : {"dvx_dy", "magnitude"}
+        ``|dv_x/dy|`` (paper eq. 3) or ``sqrt(2 D:D)`` (strain-rate magnitude).
+    steady_tol : float, optional
+        Stop once ``max |c^{n+1} - c^n| / dt`` over material cells (the max norm of ``dc/dt``,
+        1/s) falls to ``steady_tol``; the state then is the last output, at the time reached.
+    progress : bool or callable, optional
+        ``True``: throttled progress lines on stderr; a callable receives a dict with ``t``,
+        ``t_end``, ``steps``, ``elapsed_s``, ``eta_s``.
+    material_threshold : float
+        Cells with ``material_fraction >= material_threshold`` are material cells.
+    """
+    wall0 = _time.perf_counter()
+    D = _number("diffusivity", diffusivity, "m2 s-1")
+    S = _number("percolation_length", percolation_length, "m")
+    t_end = _number("t_end", t_end, "s", positive=True)
+    sch = _schemes.get(scheme)
+    if shear not in SHEAR_DEFINITIONS:
+        raise ParameterError(f"shear must be one of {SHEAR_DEFINITIONS}, got {shear!r}")
+    thr = _number("material_threshold", material_threshold, "1", positive=True)
+    if thr > 1:
+        raise ParameterError(f"material_threshold must lie in (0, 1], got {material_threshold!r}")
+    tol = _number("steady_tol", steady_tol, "s-1", positive=True, allow_none=True)
+    fixed_dt = _number("dt", dt, "s", positive=True, allow_none=True)
+    stops = _output_times(t_end, output_every, output_times)
+    full = as_flow(flow)
+    sl = material_box(full, thr)
+    flow = crop(full, sl)
+    problem, diag = build_problem(flow, D=D, S=S, shear=shear, threshold=thr,
+                                  project=sch.uses_projection)
+    active = problem.active
+    active_full = np.zeros(full.shape, bool)
+    active_full[sl] = active
+    c_full, init_what = initial_state(initial_fines, full, active_full)
+    c = np.ascontiguousarray(c_full[sl])
+    stepper = sch.prepare(problem)
+    limit = stepper.dt_limit
+    if fixed_dt is not None:
+        if fixed_dt > limit * (1 + 1e-12):
+            raise StabilityError(
+                f"dt={fixed_dt!r} s exceeds the stability limit {limit:.6g} s of scheme "
+                f"{sch.name!r} ({stepper.bound})"
+            )
+        step_dt = fixed_dt
+    else:
+        step_dt = SAFETY * limit if np.isfinite(limit) else t_end / 10.0
+    grid = problem.grid
+    V = grid.V
+    q_init = float(np.sum(c[active] * V[active]))
+    l_init = float(np.sum((1 - c[active]) * V[active]))
+    frames, ftimes = [], []
+    if stops[0] <= 0.0:
+        frames.append(c.copy())
+        ftimes.append(0.0)
+    report = _Progress(progress, t_end)
+    steady_time = None
+    t, steps = 0.0, 0
+    for t, steps, rate in march(stepper, c, t0=0.0, t_end=t_end, dt=step_dt, stops=stops):
+        if tol is not None and rate <= tol:
+            steady_time = t
+            frames.append(c.copy())
+            ftimes.append(t)
+            break
+        if np.any(np.abs(stops - t) <= 1e-12 * max(1.0, t)):
+            frames.append(c.copy())
+            ftimes.append(t)
+        report(t, steps)
+    report(t, steps, force=True)
+    q_end = float(np.sum(c[active] * V[active]))
+    l_end = float(np.sum((1 - c[active]) * V[active]))
+    conc = np.full((len(frames),) + full.shape, np.nan)
+    conc[(slice(None),) + sl] = np.array(frames)
+    conc[:, ~active_full] = np.nan
+    wall = _time.perf_counter() - wall0
+    attrs = io.global_attrs(
+        "fines concentration from the advection-diffusion-segregation equation",
+        f"ADS solver (granseg.ads, scheme {sch.name})",
+        diffusivity_m2_per_s=D, percolation_length_m=S, initial_fines=init_what,
+        scheme=sch.name, scheme_description=sch.description,
+        grid=f"{full.shape[0]}x{full.shape[1]}",
+        computed_box=f"rows {sl[0].start}:{sl[0].stop}, columns {sl[1].start}:{sl[1].stop}",
+        nx=full.shape[1], ny=full.shape[0], dx_m=grid.dx, dy_m=grid.dy, geometry=grid.geometry,
+        periodic_x=grid.periodic_x, dt_s=step_dt, dt_fixed_by_user=fixed_dt is not None,
+        dt_limit_s=limit, dt_bound=stepper.bound, t_end_s=t_end, t_reached_s=t, steps=steps,
+        shear_definition=("|dv_x/dy| (paper eq. 3)" if shear == "dvx_dy"
+                          else "sqrt(2 D:D), D the strain-rate tensor"),
+        shear=shear, material_threshold=thr, material_cells=int(active.sum()),
+        steady_tol_per_s=tol if tol is not None else "none",
+        steady_norm="max over material cells of |c(n+1) - c(n)| / dt, 1/s",
+        steady_time_s=steady_time if steady_time is not None else "not reached",
+        fines_relative_change=(q_end - q_init) / q_init if q_init > 0 else 0.0,
+        large_relative_change=(l_end - l_init) / l_init if l_init > 0 else 0.0,
+        flow_file=flow.path or "in-memory", flow_sha256=flow.checksum or "none",
+        package_version=metadata.__version__, git_revision=metadata.git_revision(),
+        wall_time_s=round(wall, 3), **diag,
+    )
+    ds = xr.Dataset(
+        {"concentration_small": (("time", "y", "x"), conc, metadata.attrs("concentration_small"))},
+        coords={
+            "time": ("time", np.asarray(ftimes), metadata.attrs("time")),
+            "y": ("y", full.y, metadata.attrs("y")),
+            "x": ("x", full.x, metadata.attrs("x")),
+        },
+        attrs=attrs,
+    )
+    return ds
+
+
+def material_box(flow: io.FlowField, threshold: float) -> tuple[slice, slice]:
+    """Index box of the rows and columns holding material cells (all columns if periodic)."""
+    phi = flow.material_fraction
+    act = (phi >= threshold).any(axis=0)
+    if not act.any():
+        raise ContractError(
+            f"{flow.path or 'flow field'}: no cell has material_fraction >= {threshold!r}"
+        )
+    rows = np.nonzero(act.any(axis=1))[0]
+    cols = np.nonzero(act.any(axis=0))[0]
+    # keep at least two cells per direction so the cropped grid still defines its spacing
+    r0, r1 = rows[0], max(rows[-1] + 1, rows[0] + 2)
+    c0, c1 = cols[0], max(cols[-1] + 1, cols[0] + 2)
+    if r1 > act.shape[0]:
+        r0, r1 = act.shape[0] - 2, act.shape[0]
+    if c1 > act.shape[1]:
+        c0, c1 = act.shape[1] - 2, act.shape[1]
+    if flow.periodic_x:
+        c0, c1 = 0, act.shape[1]
+    return slice(r0, r1), slice(c0, c1)
+
+
+def crop(flow: io.FlowField, sl: tuple[slice, slice]) -> io.FlowField:
+    """The part of ``flow`` inside the index box ``sl`` (cells outside hold no material)."""
+    sy, sx = sl
+    return replace(
+        flow, x=flow.x[sx], y=flow.y[sy],
+        velocity_x=np.ascontiguousarray(flow.velocity_x[:, sy, sx]),
+        velocity_y=np.ascontiguousarray(flow.velocity_y[:, sy, sx]),
+        material_fraction=np.ascontiguousarray(flow.material_fraction[:, sy, sx]),
+        outlet=None if flow.outlet is None else flow.outlet[sy, sx],
+    )
+
+
+def run(flow_path, output_path, **kwargs) -> Path:
+    """:func:`solve` the flow file ``flow_path`` and write the result atomically to ``output_path``.
+
+    The output records the flow file's path and SHA-256. Nothing is written if the run fails.
+    """
+    ds = solve(flow_path, **kwargs)
+    return io.write_netcdf(ds, output_path)

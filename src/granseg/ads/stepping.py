@@ -1,0 +1,232 @@
+"""The discrete problem, the per-scheme steppers and the time-marching generator.
+
+:class:`Problem` gathers what every scheme needs: grid, material mask, projected face fluxes,
+face shear rates and raw cell velocities at each flow sample time, ``D`` and ``S``. Flow
+quantities are linearly interpolated in time between samples and clamped outside the sampled
+range. :func:`march` is a generator that advances a stepper and yields ``(t, steps, rate)``
+after each step, landing exactly on requested stop times; callers decide what to record.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import StabilityError
+from . import kernels
+from .grid import Grid
+
+
+@dataclass
+class Problem:
+    """Discrete ADS problem (SI units; arrays indexed ``[sample, y, x]``)."""
+
+    grid: Grid
+    active: np.ndarray
+    times: np.ndarray
+    Fx: np.ndarray
+    Fy: np.ndarray
+    gy: np.ndarray
+    vx: np.ndarray
+    vy: np.ndarray
+    D: float
+    S: float
+    shear: str
+    outlet: np.ndarray | None = None
+    sink: np.ndarray | None = None
+    m0: np.ndarray | None = None
+
+    @property
+    def nt(self) -> int:
+        return self.times.size
+
+    def weights(self, t: float) -> tuple[int, int, float]:
+        """Samples ``k0, k1`` and weight ``a`` of ``k1`` for time ``t`` (clamped)."""
+        ts = self.times
+        if ts.size == 1 or t <= ts[0]:
+            return 0, 0, 0.0
+        if t >= ts[-1]:
+            return ts.size - 1, ts.size - 1, 0.0
+        k = int(np.searchsorted(ts, t, side="right") - 1)
+        return k, k + 1, float((t - ts[k]) / (ts[k + 1] - ts[k]))
+
+    def at(self, arr: np.ndarray, t: float) -> np.ndarray:
+        k0, k1, a = self.weights(t)
+        if a == 0.0:
+            return arr[k0]
+        return (1.0 - a) * arr[k0] + a * arr[k1]
+
+
+def _cell_sum(grid: Grid, fx: np.ndarray, fy: np.ndarray) -> np.ndarray:
+    """Sum over the four faces of each cell of face quantities ``fx``, ``fy`` (>= 0)."""
+    return fx[:, :-1] + fx[:, 1:] + fy[:-1, :] + fy[1:, :]
+
+
+class FVStepper:
+    """Stepper of a :class:`~granseg.ads.schemes.FiniteVolumeScheme`."""
+
+    def __init__(self, scheme, p: Problem):
+        self.scheme, self.p = scheme, p
+        g = p.grid
+        ox, oy = g.open_faces(p.active)
+        self.Kx = np.where(ox, p.D * g.Ax / g.dx, 0.0)
+        self.Ky = np.where(oy, p.D * g.Ay / g.dy, 0.0)
+        self.Wy = p.S * p.gy * g.Ay[None]
+        self.act = p.active.astype(np.uint8)
+        self.invm = np.where(p.active, 1.0 / g.V, 0.0)
+        self.zero_sink = np.zeros(g.shape)
+        self.c1 = np.empty(g.shape)
+        self.dq = np.empty(g.shape)
+        a, b = (1.0, 2.0) if scheme.order == 2 else (0.5, 1.0)
+        dts = []
+        for k in range(p.nt):
+            absF = _cell_sum(g, np.abs(p.Fx[k]), np.abs(p.Fy[k]))
+            K = _cell_sum(g, self.Kx, self.Ky)
+            W = np.maximum(self.Wy[k][:-1, :], self.Wy[k][1:, :])
+            rate = a * absF + K + b * W
+            with np.errstate(divide="ignore"):
+                lim = np.where(p.active & (rate > 0), g.V / np.where(rate > 0, rate, 1.0), np.inf)
+            dts.append(float(lim.min()))
+        self.dt_limit = min(dts)
+        self.bound = (
+            f"{'MUSCL' if scheme.order == 2 else 'upwind'} boundedness bound "
+            f"dt <= V / ({a:g} sum|F| + sum D A/h + {b:g} max S|gamma| A)"
+        )
+
+    def step(self, c: np.ndarray, t: float, dt: float) -> float:
+        p = self.p
+        tm = t + 0.5 * dt  # coefficients frozen at the midpoint keep SSP-RK2 second order
+        Fx, Fy, Wy = p.at(p.Fx, tm), p.at(p.Fy, tm), p.at(self.Wy, tm)
+        return kernels.fv_step(
+            c, self.invm, self.act, Fx, self.Kx, Fy, self.Ky, Wy, self.zero_sink,
+            p.grid.periodic_x, self.scheme.order, self.scheme.lim, dt, self.scheme.stages,
+            self.c1, self.dq,
+        )
+
+
+class LWStepper:
+    """Stepper of a :class:`~granseg.ads.schemes.LaxWendroffScheme` (paper eqs. 6-20)."""
+
+    def __init__(self, scheme, p: Problem):
+        from .schemes import lw_stable_dt
+
+        self.scheme, self.p = scheme, p
+        g = p.grid
+        act = p.active
+        ny, nx = g.shape
+        self.interior, (self.bi, self.bj, self.si, self.sj) = _lw_nodes(act, g.periodic_x)
+        self.B1 = np.empty((p.nt, ny, nx))
+        self.A1 = np.empty((p.nt, ny, nx))
+        for k in range(p.nt):
+            if p.shear == "dvx_dy":
+                v = np.pad(p.vx[k], ((1, 1), (0, 0)))
+                B = np.abs(v[2:, :] - v[:-2, :]) / (2 * g.dy)  # eq. (18)
+            else:
+                B = 0.5 * (p.gy[k][1:, :] + p.gy[k][:-1, :])
+            # zero segregation flux on the boundary (paper Sec. 3.2): |gamma| vanishes at
+            # boundary nodes, so eq. (19) sees the percolation flux drop to zero there
+            B = np.where(self.interior, B, 0.0)
+            self.B1[k] = B
+            Bp = np.pad(B, ((1, 1), (0, 0)))
+            self.A1[k] = (Bp[2:, :] - Bp[:-2, :]) / (2 * g.dy)  # eq. (19)
+        dts, bound = [], ""
+        for k in range(p.nt):
+            ux = float(np.max(np.abs(p.vx[k][act]), initial=0.0))
+            uy = float(np.max(np.abs(p.vy[k][act]), initial=0.0))
+            w = p.S * float(np.max(self.B1[k][act], initial=0.0))
+            a1 = float(np.max(np.abs(self.A1[k][act]), initial=0.0))
+            dt, bound = lw_stable_dt(ux, uy, p.D, w, a1, g.dx, g.dy, p.S)
+            dts.append(dt)
+        self.dt_limit = min(dts)
+        self.bound = bound
+        self.out = np.empty(g.shape)
+
+    def step(self, c: np.ndarray, t: float, dt: float) -> float:
+        p, g = self.p, self.p.grid
+        vx, vy = p.at(p.vx, t), p.at(p.vy, t)
+        A1, B1 = p.at(self.A1, t), p.at(self.B1, t)
+        self.scheme.kernel(
+            c, self.interior, vx * (dt / g.dx), vy * (dt / g.dy), p.D * dt / g.dx**2,
+            p.D * dt / g.dy**2, A1, B1, p.S * dt, g.dy, g.periodic_x, self.bi, self.bj,
+            self.si, self.sj, p.active, self.out,
+        )
+        act = p.active
+        d = np.abs(self.out[act] - c[act])
+        rate = float(d.max(initial=0.0)) / dt if np.all(np.isfinite(d)) else float("nan")
+        c[...] = self.out
+        return rate
+
+
+_OFFSETS = [(di, dj) for di in (-1, 0, 1) for dj in (-1, 0, 1) if (di, dj) != (0, 0)]
+
+
+def _lw_nodes(act: np.ndarray, periodic: bool):
+    """Interior mask and boundary-copy map (boundary i, j -> source i, j) of the paper's scheme."""
+    ny, nx = act.shape
+    pad = np.pad(act, ((1, 1), (0, 0)), constant_values=False)
+    if periodic:
+        pad = np.concatenate([pad[:, -1:], pad, pad[:, :1]], axis=1)
+    else:
+        pad = np.pad(pad, ((0, 0), (1, 1)), constant_values=False)
+    nb = {o: pad[1 + o[0]: 1 + o[0] + ny, 1 + o[1]: 1 + o[1] + nx] for o in _OFFSETS}
+    interior = act.copy()
+    for o in _OFFSETS:
+        interior &= nb[o]
+    bi, bj, si, sj = [], [], [], []
+    for i, j in zip(*np.nonzero(act & ~interior), strict=True):
+        ni = sum(o[0] for o in _OFFSETS if nb[o][i, j])
+        nj = sum(o[1] for o in _OFFSETS if nb[o][i, j])
+        best, score = None, -np.inf
+        for o in _OFFSETS:
+            ti, tj = i + o[0], j + o[1]
+            if periodic:
+                tj %= nx
+            if not (0 <= ti < ny and 0 <= tj < nx) or not interior[ti, tj]:
+                continue
+            s = (o[0] * ni + o[1] * nj) / np.hypot(*o)
+            if s > score:
+                best, score = (ti, tj), s
+        if best is not None:
+            bi.append(i)
+            bj.append(j)
+            si.append(best[0])
+            sj.append(best[1])
+    arr = [np.asarray(v, np.int64) for v in (bi, bj, si, sj)]
+    return interior, arr
+
+
+def march(stepper, c: np.ndarray, *, t0: float, t_end: float, dt: float, stops):
+    """Advance ``c`` in place from ``t0`` to ``t_end`` with steps of at most ``dt`` (s).
+
+    Steps are shortened to land exactly on each time in ``stops`` (sorted). Yields
+    ``(t, steps, rate)`` after every step, ``rate = max |dc/dt|`` (1/s). A non-finite state
+    raises :class:`StabilityError`.
+    """
+    t, n = t0, 0
+    stops = [s for s in stops if s > t0]
+    k = 0
+    while t < t_end - 1e-12 * max(1.0, abs(t_end)):
+        while k < len(stops) and stops[k] <= t + 1e-12 * max(1.0, abs(t)):
+            k += 1
+        target = stops[k] if k < len(stops) else t_end
+        h = min(dt, target - t)
+        if target - (t + h) < 1e-9 * dt:
+            h = target - t
+        rate = stepper.step(c, t, h)
+        n += 1
+        t = target if h == target - t else t + h
+        if not np.isfinite(rate):
+            raise StabilityError(
+                f"non-finite concentration at t={t:.6g} s after {n} steps (dt={h:.3g} s)"
+            )
+        yield t, n, rate
+
+
+def kernels_warm() -> None:
+    """Compile (or load from cache) the numba kernels on a tiny problem."""
+    c = np.full((3, 3), 0.5)
+    z = np.zeros((3, 3))
+    act = np.ones((3, 3), np.uint8)
+    kernels.fv_step(c, np.ones((3, 3)), act, np.zeros((3, 4)), np.zeros((3, 4)), np.zeros((4, 3)),
+                    np.zeros((4, 3)), np.zeros((4, 3)), z, False, 2, 0, 0.1, 2, z.copy(), z.copy())
