@@ -64,7 +64,7 @@ scenes:
     convergence:
       # ADS grid study on the baseline case (paper Sec. 4.1: 250,000 vs 1,000,000 nodes gave a
       # 3.56 % mean difference of the centre-line profile). Each entry scales nx and ny above.
-      grid_factors: [0.5, 1.0]   # 1
+      grid_factors: [0.25, 0.5, 1.0]  # 1
     reference:
       # Steady centre-line c_s from DEM (Schlick et al. 2015, paper Fig. 6). Not available to the
       # project: leave null. A CSV with a provenance header (# source: ...) and columns

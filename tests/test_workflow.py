@@ -75,7 +75,7 @@ MICRO = {
         "figures": {"snapshot_times": [0.0, 0.5]},
         "sweeps": {"diffusivity": [16.1e-6], "percolation_length": [0.29e-3, 0.58e-3]},
     }},
-    "figures": {"dpi": 30},
+    "figures": {"dpi": 50},
 }
 TARGETS = ["results/figures/fig06.png", "results/figures/fig07.png"]
 
@@ -92,6 +92,13 @@ def test_editing_S_sweep_reruns_only_segregation_and_figures(workdir):
     s_edit = write_config(workdir, "s_edit.yaml", edited)
     assert planned(workdir, *TARGETS, "--configfile", s_edit) == {
         "solve_segregation": 1, "plot_figure_07": 1}
+
+    # A new baseline S: the new baseline run, Figs. 6 and 7; the flow rule takes no S.
+    edited = yaml.safe_load(yaml.safe_dump(MICRO))
+    edited["scenes"]["drum"]["segregation"] = {"percolation_length": 0.4e-3}
+    s0_edit = write_config(workdir, "s0_edit.yaml", edited)
+    assert planned(workdir, *TARGETS, "--configfile", s0_edit) == {
+        "solve_segregation": 1, "plot_figure_06": 1, "plot_figure_07": 1}
 
     # The run parameters reach the runs through params: a new t_end reruns every ADS run and
     # figure but still not the flow field.

@@ -11,6 +11,7 @@ ads.run(
     sm.input.flow, sm.output.concentration, diffusivity=p["diffusivity"],
     percolation_length=p["percolation_length"], initial_fines=p["initial_fines"],
     t_end=p["t_end"], output_times=p["output_times"], **options,
+    progress=lambda i: log.info("t = %.4g of %.4g s, %d steps", i["t"], i["t_end"], i["steps"]),
 )
 config.write_run_record(
     sm.output.record, params=p, inputs=[sm.input.flow], outputs=[sm.output.concentration]
