@@ -8,15 +8,8 @@ fluxes, projection), :mod:`~granseg.ads.schemes` (registry), :mod:`~granseg.ads.
 time marching), :mod:`~granseg.ads.solver`.
 """
 
+from . import verification
 from .schemes import DEFAULT_SCHEME, SCHEMES
 from .solver import run, solve
 
 __all__ = ["DEFAULT_SCHEME", "SCHEMES", "run", "solve", "verification"]
-
-
-def __getattr__(name):
-    if name == "verification":
-        from . import verification
-
-        return verification
-    raise AttributeError(name)

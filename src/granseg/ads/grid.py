@@ -189,7 +189,9 @@ class Projector:
         keep = np.ones(n, bool)
         keep[first] = False
         self.keep = keep
+        self.L = L
         Lr = L[keep][:, keep].tocsc()
+        self.Lr = Lr
         self.lu = spla.splu(Lr) if Lr.shape[0] > 0 else None
 
     def project(self, Fx, Fy, target=None):
@@ -209,7 +211,11 @@ class Projector:
             rhs = rhs + t - (sums / counts)[self.labels]
         phi_c = np.zeros(self.n)
         if self.lu is not None:
-            phi_c[self.keep] = self.lu.solve(rhs[self.keep])
+            b = rhs[self.keep]
+            x = self.lu.solve(b)
+            for _ in range(3):  # iterative refinement: the r-weighted system is ill-conditioned
+                x += self.lu.solve(b - self.Lr @ x)
+            phi_c[self.keep] = x
         phi = np.zeros(grid.shape)
         phi[act] = phi_c
         Fx = Fx.copy()

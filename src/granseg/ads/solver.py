@@ -87,7 +87,7 @@ def initial_state(initial_fines, flow: io.FlowField, active: np.ndarray) -> tupl
     if np.any(bad):
         i, j = (a[bad][0] for a in np.nonzero(active))
         raise ParameterError(
-            f"initial_fines ({what}) has value {c[i, j]!r} at y={flow.y[i]:.6g} m, "
+            f"initial_fines ({what}) has value {float(c[i, j])!r} at y={flow.y[i]:.6g} m, "
             f"x={flow.x[j]:.6g} m inside the material; expected a number in [0, 1]"
         )
     return np.where(active, c, 0.0), what

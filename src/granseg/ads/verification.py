@@ -1,0 +1,234 @@
+"""Verification of every ADS scheme against exact solutions.
+
+Cases (each function states its exact solution):
+
+* :func:`steady_logistic` - steady segregation-diffusion balance in a closed sheared layer.
+* :func:`gray_thornton` - the time-dependent Gray-Thornton shocks in a closed layer with D = 0.
+* :func:`closed_vessel` - conservation of each species to round-off (planar lens drum and an
+  axisymmetric sheared cylinder), and preservation of a constant state in a projected field.
+* :func:`rotating_blob` - a discontinuous blob in solid-body rotation returns after one turn and
+  stays in [0, 1].
+
+:func:`run_cases` runs them all for every scheme in :data:`~granseg.ads.SCHEMES` and returns rows
+``scheme, case, grid, error, observed_order, mass_error, wall_time_s`` (plus ``min_c``,
+``max_c`` and ``note``); ``observed_order`` is the slope of a least-squares fit of
+``log(error)`` against ``log(1/h)`` over all grids of the case.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..flows import analytic
+from . import schemes as _schemes
+from .solver import solve
+
+#: Parameters of the layer cases (SI): thickness, shear rate, S, D, mean fines fraction.
+LAYER = {"h": 0.01, "gamma": 10.0, "S": 0.5e-3, "D": 1.0e-5, "c0": 0.3}
+
+
+def _logistic_cell_average(z0, z1, Pe, A):
+    """Cell average of ``1 / (1 + A exp(Pe z))`` over ``[z0, z1]`` (exact antiderivative)."""
+
+    def F(z):
+        return z - np.logaddexp(0.0, np.log(A) + Pe * z) / Pe
+
+    return (F(z1) - F(z0)) / (z1 - z0)
+
+
+def steady_logistic(scheme: str, ny: int, *, t_end: float = 40.0, steady_tol: float = 1e-9,
+                    **layer) -> dict:
+    """Steady profile in a closed layer in uniform shear, no normal flow.
+
+    Exact solution (facts sheet Sec. 3): ``c(z) = 1 / (1 + A exp(Pe z))``, ``z = y/h``,
+    ``Pe = S gamma h / D``, ``A = (1 - exp(-Pe (1 - c0))) / (exp(Pe c0) - 1)``; it balances
+    percolation and diffusion, ``D dc/dy = -S gamma c (1 - c)``, with mean ``c0``. The error is the
+    mean absolute difference of cell values and exact cell averages.
+    """
+    p = {**LAYER, **layer}
+    Pe = p["S"] * p["gamma"] * p["h"] / p["D"]
+    A = (1 - np.exp(-Pe * (1 - p["c0"]))) / (np.exp(Pe * p["c0"]) - 1)
+    flow = analytic.sheared_layer(height=p["h"], length=p["h"] / ny, shear_rate=p["gamma"],
+                                  nx=2, ny=ny)
+    t0 = time.perf_counter()
+    ds = solve(flow, diffusivity=p["D"], percolation_length=p["S"], initial_fines=p["c0"],
+               t_end=t_end, steady_tol=steady_tol, scheme=scheme)
+    wall = time.perf_counter() - t0
+    c = ds["concentration_small"].isel(time=-1).values[:, 0]
+    z = np.arange(ny + 1) / ny
+    exact = _logistic_cell_average(z[:-1], z[1:], Pe, A)
+    return {
+        "error": float(np.mean(np.abs(c - exact))), "mass_error": _mass_error(ds),
+        "wall_time_s": wall, "min_c": float(c.min()), "max_c": float(c.max()),
+        "note": f"Pe={Pe:g}; steady at t={ds.attrs['steady_time_s']} s; mean |c - exact|",
+    }
+
+
+def gray_thornton(scheme: str, ny: int, *, t_frac: float = 0.4, **layer) -> dict:
+    """Shocks in a closed, uniformly sheared layer with ``D = 0`` from a homogeneous load c0.
+
+    Exact solution (entropy solution of ``c_t - d/dy[w c (1 - c)] = 0``, ``w = S gamma``, with
+    zero-flux walls at ``y = 0, h``; the time-dependent counterpart of Gray & Thornton 2005):
+    ``c = 1`` for ``y < w c0 t`` (pure fines, front speed ``w c0`` by Rankine-Hugoniot),
+    ``c = c0`` between, ``c = 0`` for ``y > h - w (1 - c0) t``, until the fronts meet at
+    ``t = h / w``. Evaluated at ``t = t_frac h / w``. The error is the mean absolute difference to
+    the exact cell averages; ``front_error_cells`` the larger distance (in cells) of the computed
+    level crossings ``c = (1 + c0)/2`` and ``c = c0/2`` from the exact fronts.
+    """
+    p = {**LAYER, **layer}
+    w, h, c0 = p["S"] * p["gamma"], p["h"], p["c0"]
+    t = t_frac * h / w
+    flow = analytic.sheared_layer(height=h, length=h / ny, shear_rate=p["gamma"], nx=2, ny=ny)
+    t0 = time.perf_counter()
+    ds = solve(flow, diffusivity=0.0, percolation_length=p["S"], initial_fines=c0, t_end=t,
+               output_times=np.linspace(0, t, 9), scheme=scheme)
+    wall = time.perf_counter() - t0
+    allc = ds["concentration_small"].values[:, :, 0]
+    c = allc[-1]
+    dy = h / ny
+    yb, yt = w * c0 * t, h - w * (1 - c0) * t
+    edges = np.arange(ny + 1) * dy
+    lo, hi = edges[:-1], edges[1:]
+    ones = np.clip(np.minimum(hi, yb) - lo, 0, dy)
+    zeros = np.clip(hi - np.maximum(lo, yt), 0, dy)
+    exact = (ones + c0 * (dy - ones - zeros)) / dy
+    yc = (np.arange(ny) + 0.5) * dy
+    fb = _crossing(yc, c, 0.5 * (1 + c0))
+    ft = _crossing(yc, c, 0.5 * c0)
+    front = max(abs(fb - yb), abs(ft - yt)) / dy
+    return {
+        "error": float(np.mean(np.abs(c - exact))), "mass_error": _mass_error(ds),
+        "wall_time_s": wall, "min_c": float(allc.min()), "max_c": float(allc.max()),
+        "front_error_cells": float(front),
+        "note": f"t={t:g} s; fronts {yb:.4g}, {yt:.4g} m; front error {front:.2f} cells",
+    }
+
+
+def _crossing(y, c, level):
+    """First ``y`` (linear interpolation) where ``c`` falls below ``level`` going up."""
+    below = np.nonzero(c < level)[0]
+    if below.size == 0:
+        return y[-1]
+    k = below[0]
+    if k == 0:
+        return y[0]
+    return y[k - 1] + (c[k - 1] - level) / (c[k - 1] - c[k]) * (y[k] - y[k - 1])
+
+
+def closed_vessel(scheme: str, n: int, geometry: str = "planar", *, t_end: float = 1.0) -> dict:
+    """Conservation in a closed vessel and preservation of a constant state.
+
+    Exact statements: (1) with ``S = 0`` a uniform ``c = 0.5`` stays uniform in any
+    divergence-free flow (``error`` = max |c - 0.5|); (2) with segregation and diffusion the total
+    amounts of fines and of large particles, ``sum c V`` and ``sum (1 - c) V``, are constant
+    (``mass_error`` = the larger relative change). Planar: the lens drum (R = 75 mm,
+    delta0 = 14.8 mm, omega = 0.75 rad/s), which is not divergence-free before projection.
+    Axisymmetric: a cylinder ``r < 10 mm``, ``0 < z < 10 mm`` with radial velocity ``u_r = 10 z``.
+    """
+    if geometry == "planar":
+        flow = analytic.lens_drum(radius=0.075, delta0=0.0148, omega=0.75, nx=n, ny=n)
+        D, S = 16.1e-6, 0.29e-3
+    else:
+        flow = analytic.sheared_layer(height=0.01, length=0.01, shear_rate=10.0, nx=n, ny=n,
+                                      geometry="axisymmetric", periodic_x=False)
+        D, S = 1e-6, 0.5e-3
+    X, Y = np.meshgrid(flow.x.values, flow.y.values)
+    L = float(flow.x.values[-1] - flow.x.values[0])
+    c_init = 0.5 + 0.45 * np.sin(7.0 * X / L) * np.cos(5.0 * Y / L)
+    t0 = time.perf_counter()
+    ds = solve(flow, diffusivity=D, percolation_length=S, initial_fines=c_init, t_end=t_end,
+               scheme=scheme)
+    wall = time.perf_counter() - t0
+    ds0 = solve(flow, diffusivity=D, percolation_length=0.0, initial_fines=0.5, t_end=t_end,
+                scheme=scheme)
+    c = ds0["concentration_small"].isel(time=-1).values
+    cs = ds["concentration_small"].values
+    return {
+        "error": float(np.nanmax(np.abs(c - 0.5))), "mass_error": _mass_error(ds),
+        "wall_time_s": wall, "min_c": float(np.nanmin(cs)), "max_c": float(np.nanmax(cs)),
+        "note": "error = max|c - 0.5| from uniform c with S = 0; mass_error = max relative "
+        "change of total fines / large",
+    }
+
+
+def rotating_blob(scheme: str, n: int, *, turns: float = 1.0) -> dict:
+    """A discontinuous blob in solid-body rotation, ``D = S = 0``.
+
+    Exact solution: ``c(x, t) = c_init(R(-omega t) x)``; after one turn it equals the initial
+    field, here ``c = 1`` in a disk of radius 0.3 R centred at ``(0.45 R, 0)`` and 0 elsewhere
+    (R = 50 mm, one turn per second). The error is the volume-weighted mean ``|c - c_init|``;
+    ``min_c``, ``max_c`` over all outputs show boundedness (the finite-volume schemes never clip).
+    """
+    R, omega = 0.05, 2 * np.pi
+    flow = analytic.solid_body_rotation(radius=R, omega=omega, nx=n, ny=n)
+    X, Y = np.meshgrid(flow.x.values, flow.y.values)
+    c_init = ((X - 0.45 * R) ** 2 + Y**2 <= (0.3 * R) ** 2).astype(float)
+    t_end = turns * 2 * np.pi / omega
+    t0 = time.perf_counter()
+    ds = solve(flow, diffusivity=0.0, percolation_length=0.0, initial_fines=c_init, t_end=t_end,
+               output_every=t_end / 8, scheme=scheme)
+    wall = time.perf_counter() - t0
+    cs = ds["concentration_small"].values
+    c = cs[-1]
+    m = np.isfinite(c)
+    return {
+        "error": float(np.mean(np.abs(c[m] - c_init[m]))), "mass_error": _mass_error(ds),
+        "wall_time_s": wall, "min_c": float(np.nanmin(cs)), "max_c": float(np.nanmax(cs)),
+        "note": f"{turns:g} turn(s); mean |c - c_init| over material cells",
+    }
+
+
+def _mass_error(ds) -> float:
+    return float(max(abs(ds.attrs["fines_relative_change"]),
+                     abs(ds.attrs["large_relative_change"])))
+
+
+def _fit_order(grids, errors) -> float:
+    g, e = np.asarray(grids, float), np.asarray(errors, float)
+    ok = np.isfinite(e) & (e > 0)
+    if ok.sum() < 2:
+        return float("nan")
+    return float(-np.polyfit(np.log(1.0 / g[ok]), np.log(e[ok]), 1)[0] * -1)
+
+
+def _rows(scheme, case, fn, grids, label):
+    rows = []
+    for n in grids:
+        try:
+            r = fn(scheme, n)
+        except ParameterError as exc:  # scheme not applicable (e.g. axisymmetric)
+            r = {"error": float("nan"), "mass_error": float("nan"), "wall_time_s": 0.0,
+                 "min_c": float("nan"), "max_c": float("nan"),
+                 "note": f"not applicable: {exc}"}
+        rows.append({"scheme": scheme, "case": case, "grid": label(n), **r})
+    order = _fit_order(grids, [r["error"] for r in rows]) if len(grids) > 1 else float("nan")
+    for r in rows:
+        r["observed_order"] = order
+    return rows
+
+
+COLUMNS = ("scheme", "case", "grid", "error", "observed_order", "mass_error", "wall_time_s",
+           "min_c", "max_c", "note")
+
+
+def run_cases(quick: bool = False) -> list[dict]:
+    """All verification cases for every scheme in ``SCHEMES``; ``quick`` uses smaller grids."""
+    layer = [12, 24, 48] if quick else [16, 32, 64, 128]
+    blob = [32, 64] if quick else [32, 64, 128]
+    rows = []
+    for name in _schemes.SCHEMES:
+        rows += _rows(name, "steady-logistic", steady_logistic, layer, lambda n: f"{n}x2")
+        rows += _rows(name, "gray-thornton-shocks", gray_thornton, layer, lambda n: f"{n}x2")
+        rows += _rows(name, "closed-vessel-planar",
+                      lambda s, n: closed_vessel(s, n, "planar"), [48 if quick else 96],
+                      lambda n: f"{n}x{n}")
+        rows += _rows(name, "closed-vessel-axisymmetric",
+                      lambda s, n: closed_vessel(s, n, "axisymmetric"), [24 if quick else 48],
+                      lambda n: f"{n}x{n}")
+        rows += _rows(name, "rotating-blob", rotating_blob, blob, lambda n: f"{n}x{n}")
+    for r in rows:
+        r.pop("front_error_cells", None) if "front_error_cells" not in COLUMNS else None
+    return rows

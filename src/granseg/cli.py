@@ -1,0 +1,134 @@
+"""The ``granseg`` command line: a small registry of subcommands.
+
+Each subcommand registers itself with :func:`command`, giving a function that adds its arguments
+to an :mod:`argparse` parser and a function that runs it. Every :class:`~granseg.errors.
+GransegError` and every argument error ends as one line ``error: ...`` on stderr and a non-zero
+exit status; writers are atomic, so a failed run leaves no output file behind.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable
+
+from .errors import GransegError
+
+#: name -> (help, add_arguments, run)
+COMMANDS: dict[str, tuple[str, Callable, Callable]] = {}
+
+
+def command(name: str, help: str):
+    """Register ``add_arguments(parser)`` as subcommand ``name``; decorate ``run(args) -> int``."""
+
+    def register(add_arguments):
+        def with_run(run):
+            COMMANDS[name] = (help, add_arguments, run)
+            return run
+
+        return with_run
+
+    return register
+
+
+class _UsageError(Exception):
+    pass
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line instead of usage + message, exit status 2
+        raise _UsageError(message)
+
+
+def _ads_arguments(p: argparse.ArgumentParser) -> None:
+    from .ads import DEFAULT_SCHEME, SCHEMES
+
+    p.add_argument("flow", help="flow-field NetCDF file (contract)")
+    p.add_argument("--diffusivity", type=float, required=True, metavar="D",
+                   help="diffusion coefficient D, m2 s-1")
+    p.add_argument("--percolation-length", type=float, required=True, metavar="S",
+                   help="percolation length scale S, m")
+    p.add_argument("--initial-fines", required=True, metavar="C0",
+                   help="initial fines concentration in [0, 1], or a concentration file")
+    p.add_argument("--t-end", type=float, required=True, metavar="T", help="end time, s")
+    p.add_argument("--output", required=True, metavar="OUT.nc", help="concentration file")
+    p.add_argument("--scheme", default=DEFAULT_SCHEME,
+                   help=f"one of {', '.join(SCHEMES)} (default {DEFAULT_SCHEME})")
+    p.add_argument("--output-every", type=float, metavar="DT", help="output interval, s")
+    p.add_argument("--dt", type=float, help="fixed time step, s (default: from stability)")
+    p.add_argument("--shear", default="dvx_dy", choices=("dvx_dy", "magnitude"),
+                   help="shear rate: |dvx/dy| (paper eq. 3) or sqrt(2 D:D)")
+    p.add_argument("--steady-tol", type=float, metavar="TOL",
+                   help="stop once max|dc/dt| <= TOL (1/s)")
+    p.add_argument("--material-threshold", type=float, default=0.5,
+                   help="material cells: material_fraction >= this (default 0.5)")
+    p.add_argument("--quiet", action="store_true", help="no progress output")
+
+
+@command("ads", "solve the advection-diffusion-segregation equation in a flow field")(
+    _ads_arguments
+)
+def _ads_run(args) -> int:
+    from .ads import run
+
+    try:
+        c0 = float(args.initial_fines)
+    except ValueError:
+        c0 = args.initial_fines
+    path = run(
+        args.flow, args.output, diffusivity=args.diffusivity,
+        percolation_length=args.percolation_length, initial_fines=c0, t_end=args.t_end,
+        output_every=args.output_every, scheme=args.scheme, dt=args.dt, shear=args.shear,
+        steady_tol=args.steady_tol, progress=not args.quiet,
+        material_threshold=args.material_threshold,
+    )
+    if not args.quiet:
+        import xarray as xr
+
+        with xr.open_dataset(path) as ds:
+            a = ds.attrs
+            print(
+                f"ads: wrote {path}: scheme {a['scheme']}, {a['steps']} steps of dt = "
+                f"{a['dt_s']:.4g} s (limit {a['dt_limit_s']:.4g} s), t = {a['t_reached_s']:.6g} s"
+                f", steady: {a['steady_time_s']}; flow divergence before projection "
+                f"{a['flow_divergence_before_projection_rel_l1']:.3g} (relative L1), "
+                f"{a['flow_divergence_before_projection_max_per_s']:.3g} 1/s (max); "
+                f"wall {a['wall_time_s']} s",
+                file=sys.stderr,
+            )
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from . import __version__
+
+    parser = _Parser(prog="granseg", description="granular size segregation from a flow field")
+    parser.add_argument("--version", action="version", version=f"granseg {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for name, (help_, add, _run) in COMMANDS.items():
+        add(sub.add_parser(name, help=help_, description=help_))
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``granseg``; returns the exit status."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+        if args.command is None:
+            raise _UsageError(f"a command is required: {', '.join(COMMANDS)}")
+        return COMMANDS[args.command][2](args)
+    except _UsageError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except (GransegError, OSError) as exc:
+        msg = " ".join(str(exc).split())
+        print(f"error: {msg}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("error: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,169 @@
+"""ADS solver API: parameters, time steps, outputs, attributes, seeding and projection."""
+
+import numpy as np
+import pytest
+
+import granseg.ads as ads
+from granseg import io, metadata
+from granseg.ads.stepping import march
+from granseg.errors import ParameterError, StabilityError
+from granseg.flows import analytic
+
+D, S = 16.1e-6, 0.29e-3
+
+
+@pytest.fixture(scope="module")
+def drum():
+    return analytic.lens_drum(radius=0.075, delta0=0.0148, omega=0.75, nx=32, ny=32)
+
+
+def _solve(flow, **kw):
+    args = {"diffusivity": D, "percolation_length": S, "initial_fines": 0.5, "t_end": 0.2}
+    args.update(kw)
+    return ads.solve(flow, **args)
+
+
+def test_registry_names_and_docstrings_cite_sources():
+    assert ads.DEFAULT_SCHEME in ads.SCHEMES and "liu-lax-wendroff" in ads.SCHEMES
+    for scheme in ads.SCHEMES.values():
+        doc = type(scheme).__doc__
+        assert any(k in doc for k in ("Liu, Gonzalez", "Shu & Osher", "van Leer"))
+
+
+def test_output_dataset_contract_and_attributes(drum):
+    ds = _solve(drum, output_every=0.1)
+    c = ds["concentration_small"]
+    assert c.dims == ("time", "y", "x") and c.dtype == np.float64
+    np.testing.assert_allclose(ds.time.values, [0.0, 0.1, 0.2])
+    material = drum.material_fraction.values >= 0.5
+    assert np.all(np.isnan(c.values[:, ~material])) and np.all(np.isfinite(c.values[:, material]))
+    a = ds.attrs
+    for key in ("diffusivity_m2_per_s", "percolation_length_m", "initial_fines", "scheme",
+                "grid", "dt_s", "t_end_s", "shear_definition", "material_threshold",
+                "flow_divergence_before_projection_rel_l1", "steady_time_s", "flow_sha256",
+                "git_revision", "package_version", "wall_time_s", "Conventions", "source"):
+        assert key in a, key
+    assert a["diffusivity_m2_per_s"] == D and a["grid"] == "32x32"
+    # the lens field is not divergence-free; after projection it is, to round-off
+    assert a["flow_divergence_before_projection_rel_l1"] > 1e-3
+    assert a["flow_divergence_after_projection_rel_l1"] < 1e-13
+    assert abs(a["fines_relative_change"]) < 1e-13
+
+
+def test_fixed_dt_beyond_limit_is_refused_with_the_limit(drum):
+    limit = _solve(drum).attrs["dt_limit_s"]
+    with pytest.raises(StabilityError, match=f"limit {limit:.6g} s"):
+        _solve(drum, dt=2 * limit)
+    with pytest.raises(StabilityError, match="limit"):
+        _solve(drum, dt=10.0, scheme="liu-lax-wendroff")
+    ds = _solve(drum, dt=0.5 * limit)
+    assert ds.attrs["dt_s"] == 0.5 * limit and ds.attrs["dt_fixed_by_user"] == 1
+
+
+@pytest.mark.parametrize("kw, word", [
+    ({"diffusivity": -1.0}, "diffusivity"),
+    ({"percolation_length": float("nan")}, "percolation_length"),
+    ({"initial_fines": 1.5}, "initial_fines"),
+    ({"initial_fines": -0.1}, "initial_fines"),
+    ({"t_end": 0.0}, "t_end"),
+    ({"scheme": "nope"}, "unknown scheme 'nope'"),
+    ({"shear": "xy"}, "shear"),
+    ({"output_times": [0.1, 5.0]}, "output_times"),
+    ({"initial_fines": np.zeros((3, 3))}, "shape"),
+    ({"material_threshold": 0.0}, "material_threshold"),
+])
+def test_bad_parameters_raise_one_line_errors(drum, kw, word):
+    with pytest.raises(ParameterError, match=word) as err:
+        _solve(drum, **kw)
+    assert "\n" not in str(err.value)
+
+
+def test_initial_array_checked_inside_material_only(drum):
+    c = np.full((32, 32), np.nan)
+    material = drum.material_fraction.values >= 0.5
+    c[material] = 0.25
+    ds = _solve(drum, initial_fines=c, t_end=0.05)
+    assert np.nanmax(np.abs(ds["concentration_small"].values[0] - 0.25)) == 0
+    c[np.nonzero(material)[0][0], np.nonzero(material)[1][0]] = 2.0
+    with pytest.raises(ParameterError, match="value 2.0"):
+        _solve(drum, initial_fines=c)
+
+
+def test_seed_from_concentration_file_and_run_records_flow_checksum(drum, tmp_path):
+    flow_path = io.write_netcdf(drum, tmp_path / "flow.nc")
+    out = ads.run(flow_path, tmp_path / "c1.nc", diffusivity=D, percolation_length=S,
+                  initial_fines=0.5, t_end=0.1)
+    import xarray as xr
+
+    with xr.open_dataset(out) as ds:
+        assert ds.attrs["flow_sha256"] == metadata.sha256(flow_path)
+        assert ds.attrs["flow_file"] == str(flow_path)
+        last = ds["concentration_small"].values[-1]
+    ds2 = _solve(flow_path, initial_fines=out, t_end=0.05)
+    np.testing.assert_array_equal(ds2["concentration_small"].values[0], last)
+    assert list(tmp_path.iterdir()) and not any(p.name.endswith(".tmp") for p in tmp_path.iterdir())
+
+
+def test_steady_tol_stops_early_and_records_time():
+    flow = analytic.sheared_layer(height=0.01, length=0.005, shear_rate=10.0, nx=2, ny=10)
+    ds = ads.solve(flow, diffusivity=1e-5, percolation_length=0.5e-3, initial_fines=0.3,
+                   t_end=100.0, output_every=10.0, steady_tol=1e-6)
+    ts = ds.attrs["steady_time_s"]
+    assert isinstance(ts, float) and ts < 100.0
+    assert ds.time.values[-1] == pytest.approx(ts) and ds.attrs["t_reached_s"] == pytest.approx(ts)
+
+
+def test_shear_definitions_agree_in_simple_shear_and_differ_in_rotation():
+    """sqrt(2 D:D) = |dv_x/dy| for v_x = gamma y; solid-body rotation has zero strain rate but
+    |dv_x/dy| = omega, so only "dvx_dy" segregates a uniform mixture there."""
+    flow = analytic.sheared_layer(height=0.01, length=0.005, shear_rate=10.0, nx=2, ny=10)
+    a, b = (ads.solve(flow, diffusivity=1e-5, percolation_length=0.5e-3, initial_fines=0.3,
+                      t_end=0.5, shear=s)["concentration_small"].values for s in
+            ("dvx_dy", "magnitude"))
+    np.testing.assert_allclose(a, b, atol=1e-14)
+    rot = analytic.solid_body_rotation(radius=0.05, omega=1.0, nx=24, ny=24)
+    a, b = (ads.solve(rot, diffusivity=0.0, percolation_length=1e-3, initial_fines=0.5,
+                      t_end=0.5, shear=s)["concentration_small"].values[-1] for s in
+            ("dvx_dy", "magnitude"))
+    assert np.nanmax(np.abs(b - 0.5)) < 1e-12 < np.nanmax(np.abs(a - 0.5))
+
+
+def test_progress_callable_and_stderr(drum, capsys):
+    seen = []
+    _solve(drum, progress=seen.append)
+    assert seen and {"t", "t_end", "steps", "eta_s"} <= set(seen[-1])
+    assert seen[-1]["t"] == pytest.approx(0.2)
+    _solve(drum, progress=True)
+    assert "steps" in capsys.readouterr().err
+    _solve(drum, progress=False)
+    assert capsys.readouterr().err == ""
+
+
+def test_march_stops_on_non_finite_state():
+    class Blowup:
+        def step(self, c, t, dt):
+            c[...] = np.nan
+            return float("nan")
+
+    with pytest.raises(StabilityError, match="non-finite"):
+        for _ in march(Blowup(), np.zeros(3), t0=0.0, t_end=1.0, dt=0.1, stops=[1.0]):
+            pass
+
+
+def test_march_lands_on_stop_times():
+    class Counter:
+        def step(self, c, t, dt):
+            c += dt
+            return 0.0
+
+    c = np.zeros(1)
+    ts = [t for t, _, _ in march(Counter(), c, t0=0.0, t_end=1.0, dt=0.3, stops=[0.5, 1.0])]
+    assert 0.5 in ts and ts[-1] == 1.0 and c[0] == pytest.approx(1.0)
+
+
+def test_paper_scheme_refuses_axisymmetric():
+    flow = analytic.sheared_layer(height=0.01, length=0.01, shear_rate=1.0, nx=4, ny=4,
+                                  geometry="axisymmetric", periodic_x=False)
+    with pytest.raises(ParameterError, match="planar"):
+        ads.solve(flow, diffusivity=1e-6, percolation_length=1e-3, initial_fines=0.5, t_end=0.1,
+                  scheme="liu-lax-wendroff")
