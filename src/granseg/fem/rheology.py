@@ -63,6 +63,20 @@ def friction_coefficient(phi_deg: float, matching: str = "plane_strain") -> floa
     raise ParameterError(f"matching must be one of {MATCHINGS}, got {matching!r}")
 
 
+def positive_part(p, floor: float = 0.0, smoothing: float = 0.0):
+    """``max(p, floor)`` (Pa) and its derivative; smoothed over ``smoothing`` (Pa) if > 0.
+
+    The smooth form ``floor + (q + sqrt(q^2 + s^2)) / 2``, ``q = p - floor``, keeps Newton's method
+    quadratic where the pressure changes sign (free surfaces, contact lines).
+    """
+    q = np.asarray(p, float) - floor
+    if smoothing > 0.0:
+        root = np.sqrt(q**2 + smoothing**2)
+        return floor + 0.5 * (q + root), 0.5 * (1.0 + q / root)
+    active = q > 0
+    return np.where(active, q, 0.0) + floor, active.astype(float)
+
+
 def _positive(name: str, value: float, allow_zero: bool = False) -> float:
     value = float(value)
     ok = value >= 0.0 if allow_zero else value > 0.0
@@ -93,6 +107,8 @@ class DruckerPrager:
         Upper cap (Pa s) on the plastic part; ``inf`` for none.
     pressure_floor : float
         p_+ = max(p, pressure_floor) (Pa); tensile pressures carry no friction.
+    pressure_smoothing : float
+        Width (Pa) of a smooth positive part (see :func:`positive_part`); 0 = sharp.
     """
 
     friction_angle: float = 23.6
@@ -103,6 +119,7 @@ class DruckerPrager:
     viscosity_min: float = 1e-2
     viscosity_max: float = np.inf
     pressure_floor: float = 0.0
+    pressure_smoothing: float = 0.0
 
     def __post_init__(self):
         friction_coefficient(self.friction_angle, self.matching)
@@ -113,6 +130,7 @@ class DruckerPrager:
         if not self.viscosity_max > 0:
             raise ParameterError(f"viscosity_max must be > 0, got {self.viscosity_max!r}")
         _positive("pressure_floor", self.pressure_floor, allow_zero=True)
+        _positive("pressure_smoothing", self.pressure_smoothing, allow_zero=True)
 
     name = "drucker_prager"
 
@@ -148,13 +166,11 @@ class DruckerPrager:
             Pa s, Pa s3, s (zero derivatives where a cap or floor is active).
         """
         g2 = np.asarray(gamma_dot_sq, float)
-        p = np.asarray(p, float)
-        active = p > self.pressure_floor
-        pp = np.where(active, p, self.pressure_floor)
+        pp, dpp = positive_part(p, self.pressure_floor, self.pressure_smoothing)
         gr = np.sqrt(g2 + self.regularisation**2)
         eta_p = (self.mu * pp + self.cohesion_eff) / gr
         deta_dg2 = -0.5 * eta_p / gr**2
-        deta_dp = np.where(active, self.mu / gr, 0.0)
+        deta_dp = self.mu * dpp / gr
         capped = eta_p > self.viscosity_max
         if np.any(capped):
             eta_p = np.where(capped, self.viscosity_max, eta_p)
@@ -210,6 +226,7 @@ class MuI:
     viscosity_min: float = 1e-2
     pressure_floor: float = 1.0
     cohesion: float = 0.0
+    pressure_smoothing: float = 0.0
 
     name = "mu_i"
 
@@ -234,9 +251,7 @@ class MuI:
     def viscosity(self, gamma_dot_sq, p):
         """Effective viscosity and derivatives; same contract as :meth:`DruckerPrager.viscosity`."""
         g2 = np.asarray(gamma_dot_sq, float)
-        p = np.asarray(p, float)
-        active = p > self.pressure_floor
-        pp = np.where(active, p, self.pressure_floor)
+        pp, dpp = positive_part(p, self.pressure_floor, self.pressure_smoothing)
         gr = np.sqrt(g2 + self.regularisation**2)
         inertial = gr * self.particle_diameter * np.sqrt(self.particle_density / pp)
         i0 = self.inertial_number_0
@@ -245,7 +260,7 @@ class MuI:
         eta = mu * pp / gr
         deta_dgr = pp / gr**2 * (dmu_di * inertial - mu)
         deta_dg2 = deta_dgr / (2.0 * gr)
-        deta_dp = np.where(active, (mu - 0.5 * dmu_di * inertial) / gr, 0.0)
+        deta_dp = dpp * (mu - 0.5 * dmu_di * inertial) / gr
         return eta + self.viscosity_min, deta_dg2, deta_dp
 
     def inertial_number(self, gamma_dot_sq, p):
@@ -276,7 +291,7 @@ def make_rheology(name: str, **kwargs):
         raise ParameterError(f"bad parameter for rheology {name!r}: {exc}") from None
 
 
-def coulomb_wall(slip, pn, mu_w: float, eps: float):
+def coulomb_wall(slip, pn, mu_w: float, eps: float, pressure_smoothing: float = 0.0):
     """Regularised Coulomb wall friction ``t = mu_w pn_+ s / sqrt(s^2 + eps^2)``.
 
     Parameters
@@ -289,6 +304,8 @@ def coulomb_wall(slip, pn, mu_w: float, eps: float):
         Wall friction coefficient (1).
     eps : float
         Regularisation velocity (m s-1): below it the wall sticks viscously.
+    pressure_smoothing : float
+        Width (Pa) of the smooth positive part of ``pn`` (0 = sharp).
 
     Returns
     -------
@@ -296,12 +313,28 @@ def coulomb_wall(slip, pn, mu_w: float, eps: float):
         Magnitude of the resisting traction (Pa, opposing ``s``) and its derivatives.
     """
     s = np.asarray(slip, float)
-    pn = np.asarray(pn, float)
-    active = pn > 0
-    pp = np.where(active, pn, 0.0)
+    pp, dpp = positive_part(pn, 0.0, pressure_smoothing)
     root = np.sqrt(s**2 + eps**2)
     phi = s / root
     t = mu_w * pp * phi
     dt_ds = mu_w * pp * eps**2 / root**3
-    dt_dpn = np.where(active, mu_w * phi, 0.0)
+    dt_dpn = mu_w * phi * dpp
     return t, dt_ds, dt_dpn
+
+
+@dataclass(frozen=True)
+class Newtonian:
+    """Constant viscosity (Pa s) fluid of ``density`` (kg m-3); for verification problems."""
+
+    viscosity_value: float = 1.0
+    density: float = 1.0
+
+    name = "newtonian"
+
+    def viscosity(self, gamma_dot_sq, p):
+        """``(eta, 0, 0)`` broadcast to the shape of ``gamma_dot_sq``."""
+        z = np.zeros_like(np.asarray(gamma_dot_sq, float))
+        return z + self.viscosity_value, z, z
+
+    def describe(self) -> dict:
+        return {"rheology": "newtonian", "rheology_viscosity": self.viscosity_value}

@@ -1,0 +1,409 @@
+"""Planar Taylor–Hood weak forms for steady dense granular flow, with a Newton solver.
+
+PDE (plane flow, lab frame, steady), unknowns velocity ``u`` (m s-1) and pressure ``p`` (Pa):
+
+.. math::
+
+    \\rho (u \\cdot \\nabla) u = -\\nabla p + \\nabla \\cdot (2 \\eta(\\dot\\gamma, p) D(u))
+    + \\rho g, \\qquad \\nabla \\cdot u = 0,
+
+with ``eta`` from :mod:`granseg.fem.rheology`, ``gamma_dot^2 = 2 D:D``. Boundaries: traction-free
+(natural; the free surface), Dirichlet velocity (condensed DOFs), and **walls**: no penetration by a
+penalty ``kappa (u.n)(v.n)`` with the exact wall normal (no locking on a polygonal circle) and
+regularised Coulomb friction, tangential traction ``-mu_w p_n s / sqrt(s^2 + eps^2)`` on the
+material, ``s = (u - u_wall).t`` the slip and ``p_n`` the wall pressure (the solved ``p``, clipped
+at 0, or a given value).
+
+Discretisation: Taylor–Hood P2/P1 on triangles (inf-sup stable; velocity error O(h^3) in L2 and
+pressure O(h^2) for smooth solutions). Weak form for test ``(v, q)``:
+
+.. math::
+
+    R_u = \\int 2\\eta D(u):D(v) - p \\nabla\\cdot v + \\rho (\\nabla u\\, u)\\cdot v - \\rho g\\cdot v
+    + \\int_{wall} \\kappa (u\\cdot n)(v\\cdot n) + T(s, p)(v\\cdot t), \\quad
+    R_p = -\\int q \\nabla\\cdot u .
+
+Newton's method linearises every term exactly, including ``d eta / d gamma_dot^2`` and
+``d eta / d p`` (the pressure dependence of the yield stress; without it the iteration stalls),
+with a backtracking line search on a scaled residual norm. Non-convergence raises
+:class:`granseg.errors.ConvergenceError` carrying the residual history.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+from skfem import (
+    Basis,
+    BilinearForm,
+    ElementTriP1,
+    ElementTriP2,
+    ElementVector,
+    FacetBasis,
+    LinearForm,
+    asm,
+)
+from skfem.helpers import ddot, div, dot, sym_grad
+
+from ..errors import ConvergenceError, ParameterError
+
+try:  # MKL PARDISO is several times faster than SuperLU at these sizes
+    import pypardiso
+
+    def _solve(A, b):
+        return pypardiso.spsolve(A.tocsr(), b)
+
+except ImportError:  # pragma: no cover - fallback
+    from scipy.sparse.linalg import spsolve
+
+    def _solve(A, b):
+        return spsolve(A.tocsc(), b)
+
+
+def _ugrad_u(gu, u):
+    """(u . grad) u with ``gu[i, j] = d u_i / d x_j``."""
+    return np.einsum("ij...,j...->i...", gu, u)
+
+
+@dataclass
+class Wall:
+    """A wall boundary: no penetration (penalty) and Coulomb friction.
+
+    Parameters
+    ----------
+    facets : array
+        Facet indices of the wall.
+    normal : callable
+        ``x -> n`` outward unit normal of the exact wall at points ``x`` (2, ...).
+    velocity : callable
+        ``x -> u_wall`` (2, ...) in m s-1.
+    friction : float
+        mu_w (1); ``inf`` makes the tangential condition a stiff no-slip penalty.
+    slip_regularisation : float
+        eps (m s-1) of the friction law.
+    penalty : float
+        kappa (Pa s m-1) of the no-penetration penalty.
+    normal_stress : float or None
+        p_n (Pa) for friction; ``None`` uses the solved pressure.
+    pressure_smoothing : float
+        Width (Pa) of the smooth positive part of p_n.
+    """
+
+    facets: np.ndarray
+    normal: Callable
+    velocity: Callable
+    friction: float = 0.3
+    slip_regularisation: float = 1e-3
+    penalty: float = 1e8
+    normal_stress: float | None = None
+    pressure_smoothing: float = 0.0
+
+
+def circle_wall(facets, centre=(0.0, 0.0), radius=1.0, omega=0.0, inside=True, **kw) -> Wall:
+    """Wall on a circle of ``radius`` (m) about ``centre`` rotating at ``omega`` (rad s-1, CCW).
+
+    ``inside=True``: material inside the circle (outward normal points away from the centre).
+    """
+    c = np.asarray(centre, float)
+    sign = 1.0 if inside else -1.0
+
+    def normal(x):
+        dx = x[0] - c[0]
+        dy = x[1] - c[1]
+        r = np.sqrt(dx**2 + dy**2)
+        return sign * np.array([dx / r, dy / r])
+
+    def velocity(x):
+        return omega * np.array([-(x[1] - c[1]), x[0] - c[0]])
+
+    return Wall(np.asarray(facets), normal, velocity, **kw)
+
+
+@dataclass
+class NewtonResult:
+    """Outcome of a Newton solve."""
+
+    u: np.ndarray
+    p: np.ndarray
+    iterations: int
+    history: list = field(default_factory=list)
+    seconds: float = 0.0
+
+
+class PlanarFlow:
+    """Steady planar Taylor–Hood flow problem with a (possibly nonlinear) rheology.
+
+    Parameters
+    ----------
+    mesh : skfem.MeshTri
+        Mesh (m).
+    rheology : object
+        Has ``viscosity(gamma_dot_sq, p) -> (eta, deta_dg2, deta_dp)`` and ``density``.
+    gravity : tuple
+        g (m s-2).
+    inertia : bool
+        Include ``rho (u . grad) u``.
+    walls : list of Wall
+    dirichlet : tuple (dofs, values) or None
+        Velocity DOFs of ``self.ubasis`` held at ``values``.
+    pressure_gauge : bool
+        Add ``1e-10 * int p q`` to fix the pressure level when no traction boundary does.
+    body_force : callable or None
+        Extra ``x -> f`` (N m-3), e.g. for manufactured solutions.
+    intorder : int
+        Quadrature order.
+    yield_pressure : callable or None
+        ``x -> p`` (Pa): a given pressure field for the yield stress and the wall friction (e.g. a
+        lithostatic estimate) instead of the solved pressure; ``None`` uses the solved ``p``.
+    """
+
+    def __init__(self, mesh, rheology, gravity=(0.0, -9.8), inertia=True, walls=(),
+                 dirichlet=None, pressure_gauge=False, body_force=None, intorder=4,
+                 yield_pressure=None):
+        self.mesh = mesh
+        self.rheology = rheology
+        self.rho = float(rheology.density)
+        self.g = np.asarray(gravity, float)
+        self.inertia = bool(inertia)
+        self.walls = list(walls)
+        self.yield_pressure = yield_pressure
+        self.ubasis = Basis(mesh, ElementVector(ElementTriP2()), intorder=intorder)
+        self.pbasis = Basis(mesh, ElementTriP1(), intorder=intorder)
+        self.nu = self.ubasis.N
+        self.np_ = self.pbasis.N
+        self._wb = [(FacetBasis(mesh, self.ubasis.elem, facets=w.facets, intorder=intorder),
+                     FacetBasis(mesh, self.pbasis.elem, facets=w.facets, intorder=intorder))
+                    for w in self.walls]
+        self.B = asm(BilinearForm(lambda u, q, w: -div(u) * q), self.ubasis, self.pbasis)
+        rho, g = self.rho, self.g
+        fb = body_force
+        self.F = asm(LinearForm(lambda v, w: rho * (g[0] * v[0] + g[1] * v[1])), self.ubasis)
+        if fb is not None:
+            self.F = self.F + asm(LinearForm(lambda v, w: dot(fb(w.x), v)), self.ubasis)
+        self.M_p = None
+        if pressure_gauge:
+            self.M_p = 1e-10 * asm(BilinearForm(lambda p, q, w: p * q), self.pbasis)
+        n = self.nu + self.np_
+        self.free = np.ones(n, bool)
+        self.u_dirichlet = np.zeros(self.nu)
+        if dirichlet is not None:
+            dofs, values = dirichlet
+            dofs = np.asarray(dofs)
+            self.free[dofs] = False
+            self.u_dirichlet[dofs] = values
+        # residual scale: the body-force load; problems without one scale by their first residual
+        self.F_scale = float(np.linalg.norm(self.F[self.free[: self.nu]]))
+        self.dt = None
+        self.u_old = None
+        self._M = None
+
+    def set_time_step(self, dt: float | None, u_old=None):
+        """Turn the problem into an implicit Euler step ``rho (u - u_old) / dt + ...`` (or back
+        to steady with ``dt=None``)."""
+        self.dt = None if dt is None else check_positive("dt", dt)
+        self.u_old = None if u_old is None else np.asarray(u_old, float)
+        if self.dt is not None and self._M is None:
+            rho = self.rho
+            self._M = asm(BilinearForm(lambda u, v, w: rho * dot(u, v)), self.ubasis)
+
+    # ------------------------------------------------------------------ fields
+    def fields(self, u, p):
+        """Quadrature fields: u, grad u, p, gamma_dot^2, eta and its derivatives."""
+        uu = self.ubasis.interpolate(u)
+        pp = self.pbasis.interpolate(p)
+        Du = sym_grad(uu)
+        g2 = 2.0 * ddot(Du, Du)
+        if self.yield_pressure is None:
+            eta, eg2, ep = self.rheology.viscosity(g2, pp.value)
+        else:
+            if not hasattr(self, "_py"):
+                self._py = self.yield_pressure(self.ubasis.global_coordinates().value)
+            eta, eg2, ep = self.rheology.viscosity(g2, self._py)
+            ep = np.zeros_like(ep)
+        return {"uu": uu, "Du": Du, "p": pp.value, "g2": g2, "eta": eta, "eg2": eg2, "ep": ep}
+
+    def residual_and_jacobian(self, u, p, jacobian=True):
+        """Residual vector ``R`` (momentum then continuity) and Newton Jacobian ``J``."""
+        f = self.fields(u, p)
+        rho, inertia = self.rho, self.inertia
+
+        @LinearForm
+        def r_u(v, w):
+            out = 2.0 * w.eta * ddot(w.Du, sym_grad(v)) - w.p * div(v)
+            if inertia:
+                out = out + rho * dot(_ugrad_u(w.uu.grad, w.uu.value), v)
+            return out
+
+        ru = asm(r_u, self.ubasis, uu=f["uu"], Du=f["Du"], p=f["p"], eta=f["eta"]) - self.F
+        if self.dt is not None:
+            ru = ru + self._M @ (u - self.u_old) / self.dt
+        rp = self.B @ u
+        if self.M_p is not None:
+            rp = rp + self.M_p @ p
+        J = None
+        if jacobian:
+
+            @BilinearForm
+            def j_uu(du, v, w):
+                Dv = sym_grad(v)
+                Ddu = sym_grad(du)
+                out = 2.0 * w.eta * ddot(Ddu, Dv) + 8.0 * w.eg2 * ddot(w.Du, Ddu) * ddot(w.Du, Dv)
+                if inertia:
+                    out = out + rho * dot(_ugrad_u(w.uu.grad, du.value)
+                                          + _ugrad_u(du.grad, w.uu.value), v)
+                return out
+
+            @BilinearForm
+            def j_up(dp, v, w):
+                return 2.0 * w.ep * dp * ddot(w.Du, sym_grad(v))
+
+            Auu = asm(j_uu, self.ubasis, uu=f["uu"], Du=f["Du"], eta=f["eta"], eg2=f["eg2"])
+            if self.dt is not None:
+                Auu = Auu + self._M / self.dt
+            Aup = asm(j_up, self.pbasis, self.ubasis, Du=f["Du"], ep=f["ep"]) + self.B.T
+        for wall, (fu, fp) in zip(self.walls, self._wb, strict=True):
+            wr, wj = self._wall_terms(wall, fu, fp, u, p, jacobian)
+            ru = ru + wr
+            if jacobian:
+                Auu = Auu + wj[0]
+                Aup = Aup + wj[1]
+        R = np.concatenate([ru, rp])
+        if jacobian:
+            App = self.M_p if self.M_p is not None else sp.csr_matrix((self.np_, self.np_))
+            J = sp.bmat([[Auu, Aup], [self.B, App]], format="csr")
+        return R, J
+
+    def _wall_terms(self, wall, fu, fp, u, p, jacobian):
+        from .rheology import coulomb_wall
+
+        uu = fu.interpolate(u)
+        x = fu.global_coordinates().value
+        n = wall.normal(x)
+        t = np.array([-n[1], n[0]])
+        uw = wall.velocity(x)
+        slip = dot(uu.value - uw, t)
+        if wall.normal_stress is None and self.yield_pressure is not None:
+            pn = self.yield_pressure(x)
+            from_p = False
+        elif wall.normal_stress is None:
+            pn = fp.interpolate(p).value
+            from_p = True
+        else:
+            pn = np.full_like(slip, float(wall.normal_stress))
+            from_p = False
+        kappa = wall.penalty
+        if np.isinf(wall.friction):
+            T, Ts, Tp = kappa * slip, np.full_like(slip, kappa), np.zeros_like(slip)
+        else:
+            T, Ts, Tp = coulomb_wall(slip, pn, wall.friction, wall.slip_regularisation,
+                                      wall.pressure_smoothing)
+        un = dot(uu.value - uw, n)
+
+        @LinearForm
+        def r(v, w):
+            return kappa * w.un * dot(v, w.n) + w.T * dot(v, w.t)
+
+        res = asm(r, fu, un=un, n=n, t=t, T=T)
+        if not jacobian:
+            return res, None
+
+        @BilinearForm
+        def juu(du, v, w):
+            return kappa * dot(du, w.n) * dot(v, w.n) + w.Ts * dot(du, w.t) * dot(v, w.t)
+
+        Juu = asm(juu, fu, n=n, t=t, Ts=Ts)
+        if from_p and wall.normal_stress is None:
+
+            @BilinearForm
+            def jup(dp, v, w):
+                return w.Tp * dp * dot(v, w.t)
+
+            Jup = asm(jup, fp, fu, t=t, Tp=Tp)
+        else:
+            Jup = sp.csr_matrix((self.nu, self.np_))
+        return res, (Juu, Jup)
+
+    # ------------------------------------------------------------------ solver
+    def _norm(self, R, u_scale):
+        ru = R[: self.nu][self.free[: self.nu]]
+        rp = R[self.nu:]
+        return float(np.hypot(np.linalg.norm(ru) / self.F_scale,
+                              np.linalg.norm(rp) / (u_scale * self._p_scale())))
+
+    def _p_scale(self):
+        if not hasattr(self, "_ps"):
+            ones = asm(LinearForm(lambda q, w: q), self.pbasis)
+            self._ps = max(float(np.linalg.norm(ones)), 1e-300)
+        return self._ps
+
+    def newton(self, u0=None, p0=None, tol=1e-8, max_iter=30, u_scale=1.0, line_search=8,
+               raise_on_failure=True, verbose=False) -> NewtonResult:
+        """Newton iteration with backtracking line search.
+
+        Parameters
+        ----------
+        tol : float
+            Target of the scaled residual norm (momentum / gravity load, continuity / u_scale).
+        u_scale : float
+            Velocity scale (m s-1) of the continuity residual.
+        raise_on_failure : bool
+            Raise :class:`ConvergenceError` when ``max_iter`` is reached above ``tol``.
+        """
+        t0 = time.perf_counter()
+        u = self.u_dirichlet.copy() if u0 is None else np.asarray(u0, float).copy()
+        u[~self.free[: self.nu]] = self.u_dirichlet[~self.free[: self.nu]]
+        p = np.zeros(self.np_) if p0 is None else np.asarray(p0, float).copy()
+        R, J = self.residual_and_jacobian(u, p)
+        if not self.F_scale > 0:
+            self.F_scale = max(float(np.linalg.norm(R[: self.nu][self.free[: self.nu]])), 1e-300)
+        res = self._norm(R, u_scale)
+        hist = [res]
+        it = 0
+        free = self.free
+        while res > tol and it < max_iter:
+            it += 1
+            dx = np.zeros(self.nu + self.np_)
+            Jf = J[free][:, free]
+            dx[free] = -_solve(Jf, R[free])
+            if not np.all(np.isfinite(dx)):
+                raise ConvergenceError(f"Newton step not finite at iteration {it}; "
+                                       f"residuals {_fmt(hist)}", )
+            step = 1.0
+            for _ in range(line_search + 1):
+                un = u + step * dx[: self.nu]
+                pn = p + step * dx[self.nu:]
+                Rn, _ = self.residual_and_jacobian(un, pn, jacobian=False)
+                rn = self._norm(Rn, u_scale)
+                if rn < res or step < 2.0 ** -line_search:
+                    break
+                step *= 0.5
+            u, p = un, pn
+            R, J = self.residual_and_jacobian(u, p)
+            res = self._norm(R, u_scale)
+            hist.append(res)
+            if verbose:
+                print(f"  newton {it}: residual {res:.3e} step {step:g}")
+        out = NewtonResult(u, p, it, hist, time.perf_counter() - t0)
+        if res > tol and raise_on_failure:
+            err = ConvergenceError(
+                f"Newton did not reach residual {tol:.1e} in {max_iter} iterations; "
+                f"residuals {_fmt(hist)}")
+            err.history = hist
+            err.result = out
+            raise err
+        return out
+
+
+def _fmt(hist):
+    return "[" + ", ".join(f"{h:.2e}" for h in hist) + "]"
+
+
+def check_positive(name, value):
+    """Raise :class:`ParameterError` unless ``value > 0``."""
+    if not (np.isfinite(value) and value > 0):
+        raise ParameterError(f"{name} must be > 0, got {value!r}")
+    return float(value)
