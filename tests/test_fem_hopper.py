@@ -107,3 +107,20 @@ def test_outputs_and_mass_balance(small_run):
     assert on_disk["mass_balance_error"] < 0.01
     # the surface descended: the vessel lost mass every stage
     assert np.all(np.diff(res.vessel_mass) < 0)
+
+
+@pytest.mark.parametrize("scene", ["hopper55", "hopper15"])
+def test_flow_mode_emerges(scene):
+    """Funnel flow (stagnant wall zone) in the 55° cone, mass flow (the wall material moves) in
+    the 15° cone, from the same material and wall friction; coarse meshes suffice."""
+    cfg = hopper.scene_config(scene, mesh_size=0.012)
+    flow, x, settle = hopper.open_outlet_state(cfg)
+    assert settle < 1e-9  # the settled state is at rest
+    index = hopper.flow_mode_index(cfg, flow, x)
+    if scene == "hopper55":
+        assert index < 0.05
+    else:
+        assert index > 0.2
+    # the outlet carries a downward flow that is fastest on the axis
+    r, v = hopper.outlet_profile(cfg, flow, x)
+    assert np.all(v > 0) and v[0] == v.max()

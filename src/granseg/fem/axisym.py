@@ -194,6 +194,7 @@ class NewtonReport:
 
     residuals: list[float] = field(default_factory=list)
     steps: list[float] = field(default_factory=list)
+    state: np.ndarray | None = None  # the last iterate (kept for diagnosis after a failure)
 
     @property
     def iterations(self) -> int:
@@ -482,6 +483,7 @@ class AxisymFlow:
                 )
             rep.steps.append(step)
             x = xn
+            rep.state = x
             Rf, J = self.residual(x)
             res = np.linalg.norm(T.T @ Rf) / scale
             rep.residuals.append(float(res))

@@ -71,11 +71,12 @@ class HopperConfig:
     particle_density: float = 2520.0
     regularisation: float = 0.01
     viscosity_min: float = 0.05
-    friction_eps: float = 1e-4
+    friction_eps: float = 1e-3
     mesh_size: float = 0.005
     outlet_refine: float = 0.4
     surface_points: int = 25
     step_height: float | None = None
+    step_mass_fraction: float = 0.03
     stop_mass_fraction: float = 0.15
     max_stages: int = 200
     steady_window: tuple[float, float] = (0.1, 0.5)
@@ -97,7 +98,7 @@ class HopperConfig:
             raise ParameterError(f"surface_points={self.surface_points!r} must be >= 4")
         if self.rheology not in ("drucker_prager", "mu_i"):
             raise ParameterError(f"rheology={self.rheology!r}; expected drucker_prager or mu_i")
-        self.geometry  # validates the geometry
+        _ = self.geometry  # validates the geometry
 
     @property
     def geometry(self) -> HopperGeometry:
@@ -154,15 +155,19 @@ def jenike_critical_angle(wall_friction: float, effective_angle_deg: float) -> f
 
 def _flow(cfg: HopperConfig, mesh, lam=None, closed=False) -> AxisymFlow:
     walls = ("wall", "outlet") if closed else ("wall",)
+    # the wall slip regularisation follows the bulk one during continuation (both are creep
+    # scales: λ times a length of the order of the slip-velocity scale ε / λ_final)
+    eps = cfg.friction_eps if lam is None else max(
+        cfg.friction_eps, cfg.friction_eps * lam / cfg.regularisation)
     return AxisymFlow(mesh, cfg.material(lam), cfg.density, cfg.gravity, axis="axis",
                       walls=walls, friction={"wall": cfg.wall_friction},
-                      friction_eps=cfg.friction_eps, inertia=True)
+                      friction_eps=eps, inertia=True)
 
 
 def _continuation_levels(lam_final: float) -> list[float]:
     levels = [1.0]
-    while levels[-1] / 3.0 > lam_final * 1.0001:
-        levels.append(levels[-1] / 3.0)
+    while levels[-1] / 2.0 > lam_final * 1.0001:
+        levels.append(levels[-1] / 2.0)
     levels.append(lam_final)
     return [lv for lv in levels if lv >= lam_final]
 
@@ -206,6 +211,25 @@ def solve_stage(cfg: HopperConfig, mesh, x0=None, *, closed=False, history=None)
     if history is not None:
         history.append(failures[0])
     return flow, x, its
+
+
+def open_outlet_state(cfg: HopperConfig, mesh=None):
+    """Settle with the outlet closed, then open it: the flow of the full vessel.
+
+    Returns
+    -------
+    flow : AxisymFlow
+    x : ndarray
+    settle_speed : float
+        Largest speed (m/s) of the settled state.
+    """
+    if mesh is None:
+        mesh = hopper_mesh(cfg.geometry, cfg.mesh_size, outlet_refine=cfg.outlet_refine)
+    flow_c, x, _ = solve_stage(cfg, mesh, closed=True)
+    settle = float(np.max(np.abs(flow_c.split(x)[0])))
+    flow = _flow(cfg, mesh)
+    flow, x, _ = solve_stage(cfg, mesh, flow.project(x))
+    return flow, x, settle
 
 
 def transfer(flow_old: AxisymFlow, x_old, flow_new: AxisymFlow):
@@ -282,13 +306,23 @@ def outlet_profile(cfg: HopperConfig, flow: AxisymFlow, x, n: int = 10) -> tuple
 # --------------------------------------------------------------------------------------------
 
 
+def surface_rate(surf: np.ndarray, vel: np.ndarray) -> np.ndarray:
+    """∂h/∂t = u_z − u_r ∂h/∂r (m/s) at the surface points, ∂h/∂r upwinded along u_r (first
+    order; zero on the axis by symmetry)."""
+    r, h = surf[:, 0], surf[:, 1]
+    slope = np.diff(h) / np.diff(r)
+    back = np.concatenate([[0.0], slope])  # (h_i - h_{i-1}) / dr, zero slope at the axis
+    fwd = np.concatenate([slope, [slope[-1]]])
+    dh = np.where(vel[0] > 0, back, fwd)
+    dh[0] = 0.0
+    return vel[1] - vel[0] * dh
+
+
 def _advance_surface(cfg: HopperConfig, surf: np.ndarray, vel: np.ndarray, dt: float):
     """Kinematic update of the surface polyline; returns the new polyline ending on the wall."""
     g = cfg.geometry
     r, h = surf[:, 0], surf[:, 1]
-    dh = np.gradient(h, r)
-    dh[0] = 0.0  # symmetry on the axis
-    h_new = h + dt * (vel[1] - vel[0] * dh)
+    h_new = h + dt * surface_rate(surf, vel)
     zw = g.wall_height(r)
     f = h_new - zw
     if f[-1] <= 0:
@@ -378,7 +412,7 @@ def run_discharge(cfg: HopperConfig, *, keep_snapshots: bool = True, log=None) -
     res = DischargeResult(cfg)
     g = cfg.geometry
     surf = flat_surface(g, n=cfg.surface_points)
-    step_h = cfg.step_height if cfg.step_height is not None else 0.05 * cfg.fill_height
+    step_h = cfg.step_height if cfg.step_height is not None else 0.06 * cfg.fill_height
     mesh = hopper_mesh(g, cfg.mesh_size, surface=surf, outlet_refine=cfg.outlet_refine)
     # settle: outlet closed
     flow_c, x, _ = solve_stage(cfg, mesh, closed=True)
@@ -420,14 +454,14 @@ def run_discharge(cfg: HopperConfig, *, keep_snapshots: bool = True, log=None) -
         pts[1] -= 1e-7
         pts[0, -1] -= 1e-7
         vel = velocity_at(flow, x, pts)
-        rate = vel[1] - vel[0] * np.gradient(surf[:, 1], surf[:, 0])
-        vmax = max(float(np.max(np.abs(rate))), 1e-12)
+        vmax = max(float(np.max(np.abs(surface_rate(surf, vel)))), 1e-12)
         dt = step_h / vmax
         dr = surf[1, 0] - surf[0, 0]
-        dt = min(dt, 0.5 * dr / max(float(np.max(np.abs(vel[0]))), 1e-12))
+        dt = min(dt, 0.9 * dr / max(float(np.max(np.abs(vel[0]))), 1e-12))
         # do not overshoot the stopping mass by much
         if W > 0:
-            dt = min(dt, max(mv - cfg.stop_mass_fraction * m0, 0.02 * m0) / W)
+            dt = min(dt, cfg.step_mass_fraction * m0 / W,
+                     max(mv - cfg.stop_mass_fraction * m0, 0.02 * m0) / W)
         new = _advance_surface(cfg, surf, vel, dt)
         if np.any(new[:, 1] <= 0.25 * cfg.outlet_diameter):
             say("free surface reached the orifice region: discharge ends")
@@ -495,7 +529,8 @@ def summary(res: DischargeResult, scene: str | None = None) -> dict:
 
 
 def plot_speed(res: DischargeResult, path, stages=None) -> Path:
-    """PNG of the velocity magnitude on the FEM mesh at selected stages (mirrored about the axis)."""
+    """PNG of the velocity magnitude on the FEM mesh at selected stages, mirrored about the
+    axis."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -568,7 +603,7 @@ def write_outputs(res: DischargeResult, fields_path, scene: str | None = None) -
 
 
 def run_hopper_scene(scene: str, fields_path, *, log=None, **overrides) -> dict:
-    """Run scene ``hopper55`` / ``hopper15`` and write all its outputs (see :func:`write_outputs`)."""
+    """Run scene ``hopper55`` / ``hopper15`` and write all outputs (:func:`write_outputs`)."""
     cfg = scene_config(scene, **overrides)
     res = run_discharge(cfg, log=log)
     return write_outputs(res, fields_path, scene)
@@ -588,17 +623,20 @@ def _fit_beverloo(D0, W, density, gravity, k, d):
 
 
 def beverloo_study(cfg: HopperConfig, diameters=(0.020, 0.025, 0.030), *, k: float = 1.5,
-                   stop_mass_fraction: float = 0.5, log=None) -> dict:
+                   discharged_fraction: float = 0.15, log=None) -> dict:
     """Steady-phase discharge rates for several outlet diameters and the Beverloo fit.
 
-    Each run discharges until ``stop_mass_fraction`` of the mass remains; W is the median over
-    the steady window of the configuration.
+    Each run opens the outlet and discharges ``discharged_fraction`` of its mass (the rate is
+    steady from the opening on, cf. ``discharge.csv`` of a full run); W is the median over those
+    stages. Fits: W = C ρ √g (D0 − k d)^n with n free, C at n = 5/2, and the same with k = 0.
     """
-    rates, walls = [], []
+    rates, walls, spread = [], [], []
     for D0 in diameters:
-        c = replace(cfg, outlet_diameter=float(D0), stop_mass_fraction=stop_mass_fraction)
+        c = replace(cfg, outlet_diameter=float(D0), stop_mass_fraction=1 - discharged_fraction,
+                    steady_window=(0.0, 1.0))
         r = run_discharge(c, keep_snapshots=False, log=log)
         rates.append(r.steady_rate())
+        spread.append(float(np.ptp(r.rates) / np.mean(r.rates)))
         walls.append(r.wall_time_s)
     n, c_fit, c25 = _fit_beverloo(diameters, rates, cfg.density, cfg.gravity, k,
                                   cfg.particle_diameter)
@@ -607,6 +645,10 @@ def beverloo_study(cfg: HopperConfig, diameters=(0.020, 0.025, 0.030), *, k: flo
     return {
         "outlet_diameters_m": [float(d) for d in diameters],
         "discharge_rates_kg_s": rates,
+        "rate_relative_spread": spread,
+        "beverloo_reference_kg_s": [
+            float(0.58 * cfg.density * np.sqrt(cfg.gravity) * (d - k * cfg.particle_diameter)
+                  ** 2.5) for d in diameters],
         "beverloo_k": k,
         "particle_diameter_m": cfg.particle_diameter,
         "fitted_exponent": n,
@@ -630,10 +672,8 @@ def mesh_study(cfg: HopperConfig, sizes=(0.008, 0.0057, 0.004), *, n_points: int
     for h in sizes:
         c = replace(cfg, mesh_size=float(h))
         t0 = time.perf_counter()
-        mesh = hopper_mesh(c.geometry, c.mesh_size, outlet_refine=c.outlet_refine)
-        flow, x, _ = solve_stage(c, mesh, closed=True)
-        flow2 = _flow(c, mesh)
-        flow2, x, _ = solve_stage(c, mesh, flow2.project(x))
+        flow2, x, _ = open_outlet_state(c)
+        mesh = flow2.mesh
         wall = time.perf_counter() - t0
         r, v = outlet_profile(c, flow2, x, n_points)
         levels.append({"mesh_size_m": float(h), "elements": int(mesh.nelements),
