@@ -231,11 +231,14 @@ class AxisymFlow:
         ``f(x) -> (f_r, f_z)`` (N/m³) added to the momentum equation (manufactured solutions).
     pin_pressure : (float, float), optional
         Point (r, z) whose nearest pressure node is held at p = 0 (for fully enclosed flows).
+    pressure_smoothing : float
+        Scale s (Pa) of the softplus that replaces p by a smooth positive pressure in the
+        viscosity and the wall friction (see :meth:`smooth_pressure`); 0 passes p unchanged.
     """
 
     def __init__(self, mesh, rheology, rho=1.0, gravity=0.0, *, axis="axis", walls=(),
                  friction=None, friction_eps=1e-4, inertia=True, dirichlet=None,
-                 body_force=None, pin_pressure=None):
+                 body_force=None, pin_pressure=None, pressure_smoothing=0.0):
         if rho <= 0:
             raise ParameterError(f"rho={rho!r} kg/m3 must be positive")
         if np.min(mesh.p[0]) < -1e-14:
@@ -247,6 +250,7 @@ class AxisymFlow:
         self.inertia = bool(inertia)
         self.friction = dict(friction or {})
         self.friction_eps = float(friction_eps)
+        self.pressure_smoothing = float(pressure_smoothing)
         self.ue = ElementVector(ElementTriP2())
         self.ub = Basis(mesh, self.ue, intorder=INTORDER)
         self.pb = Basis(mesh, ElementTriP1(), intorder=INTORDER)
@@ -382,6 +386,18 @@ class AxisymFlow:
         return np.asarray(fr, float), np.asarray(fz, float)
 
     # -- assembly --------------------------------------------------------------------------
+    def smooth_pressure(self, p):
+        """Softplus p_s = s ln(1 + e^{p/s}) of the pressure and its derivative (s =
+        ``pressure_smoothing`` Pa; identity when s = 0). Friction needs p₊; the kink of max(p, 0)
+        where the pressure crosses zero (free surface, orifice) stalls Newton, the softplus does
+        not, and differs from p₊ by at most s ln 2."""
+        s = self.pressure_smoothing
+        if s <= 0:
+            return p, np.ones_like(p)
+        z = p / s
+        ps = s * np.logaddexp(0.0, z)
+        return ps, 0.5 * (1.0 + np.tanh(0.5 * z))
+
     def fields(self, x):
         """Quadrature-point fields of state ``x``: (u field, p values, γ̇², η, dη/dγ̇², dη/dp)."""
         u, p = self.split(x)
@@ -391,8 +407,9 @@ class AxisymFlow:
         Du = strain(uf, r)
         g2 = 2.0 * ddot(Du, Du)
         visc = getattr(self.rheology, "viscosity", self.rheology)
-        eta, de, dp = visc(g2, pq)
-        return uf, pq, g2, eta, de, dp
+        ps, dps = self.smooth_pressure(pq)
+        eta, de, dp = visc(g2, ps)
+        return uf, pq, g2, eta, de, dp * dps
 
     def residual(self, x, want_jacobian=True):
         """Full residual vector and (optionally) the exact Jacobian (full, unreduced)."""
@@ -409,9 +426,10 @@ class AxisymFlow:
             fp = np.asarray(self.fbp[name].interpolate(p))
             n = np.asarray(self.fbu[name].normals)
             ut = -fu[0] * n[1] + fu[1] * n[0]
-            tau, dt_ds, dt_dp = coulomb_wall(ut, fp, mu_w, self.friction_eps)
+            ps, dps = self.smooth_pressure(fp)
+            tau, dt_ds, dt_dp = coulomb_wall(ut, ps, mu_w, self.friction_eps)
             Ru = Ru + asm(friction_res, self.fbu[name], tau=tau)
-            fric[name] = (dt_ds, dt_dp)
+            fric[name] = (dt_ds, dt_dp * dps)
         R = np.concatenate([Ru, Rp])
         if not want_jacobian:
             return R, None

@@ -72,6 +72,7 @@ class HopperConfig:
     regularisation: float = 0.01
     viscosity_min: float = 0.05
     friction_eps: float = 1e-3
+    pressure_smoothing: float = 5.0
     mesh_size: float = 0.005
     outlet_refine: float = 0.4
     surface_points: int = 25
@@ -161,7 +162,8 @@ def _flow(cfg: HopperConfig, mesh, lam=None, closed=False) -> AxisymFlow:
         cfg.friction_eps, cfg.friction_eps * lam / cfg.regularisation)
     return AxisymFlow(mesh, cfg.material(lam), cfg.density, cfg.gravity, axis="axis",
                       walls=walls, friction={"wall": cfg.wall_friction},
-                      friction_eps=eps, inertia=True)
+                      friction_eps=eps, inertia=True,
+                      pressure_smoothing=cfg.pressure_smoothing)
 
 
 def _continuation_levels(lam_final: float) -> list[float]:
