@@ -146,22 +146,24 @@ def fv_step_variable(q, m, act, Fx0, Fy0, Fx1, Fy1, sink0, sink1, Kx, Ky, Wy0, W
     from the ``*0`` arrays (start of step) to the ``*1`` arrays (end of step).
 
     ``dm = -div F - sink``; exchange fluxes (diffusion, percolation) are scaled by the smaller
-    fill ``m / V`` of the two cells via ``Kx, Ky, Wy`` prepared by the caller. Cells with
-    ``m <= mfloor`` keep ``c`` unchanged. Returns the discharged (bulk, fines) volumes.
+    fill ``m / V`` of the two cells via ``Kx, Ky, Wy`` prepared by the caller. A cell with
+    ``m <= mfloor`` (emptied) keeps the concentration it last had in ``c``, so the last of its
+    material leaves with its own concentration. Returns the discharged (bulk, fines) volumes.
     """
     ny, nx = q.shape
     out_m = 0.0
     out_q = 0.0
     for i in range(ny):
         for j in range(nx):
-            c[i, j] = q[i, j] / m[i, j] if m[i, j] > mfloor[i, j] else 0.0
+            if m[i, j] > mfloor[i, j]:
+                c[i, j] = q[i, j] / m[i, j]
     fv_rhs(c, act, Fx0, Kx, Fy0, Ky, Wy0, sink0, periodic, order, lim, dq)
     div = Fx0[:, 1:] - Fx0[:, :-1] + Fy0[1:, :] - Fy0[:-1, :]
     for i in range(ny):
         for j in range(nx):
             q1[i, j] = q[i, j] + dt * dq[i, j]
             m1[i, j] = m[i, j] - dt * (div[i, j] + sink0[i, j])
-            c1[i, j] = q1[i, j] / m1[i, j] if m1[i, j] > mfloor[i, j] else 0.0
+            c1[i, j] = q1[i, j] / m1[i, j] if m1[i, j] > mfloor[i, j] else c[i, j]
             out_m += 0.5 * dt * sink0[i, j]
             out_q += 0.5 * dt * sink0[i, j] * c[i, j]
     fv_rhs(c1, act, Fx1, Kx, Fy1, Ky, Wy1, sink1, periodic, order, lim, dq)

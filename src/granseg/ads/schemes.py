@@ -48,8 +48,10 @@ class FiniteVolumeScheme:
         return f"<ADS scheme {self.name!r}: {self.description}>"
 
     def prepare(self, problem):
-        from .stepping import FVStepper
+        from .stepping import FVStepper, FVVariableStepper
 
+        if problem.transient:
+            return FVVariableStepper(self, problem)
         return FVStepper(self, problem)
 
 

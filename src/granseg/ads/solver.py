@@ -144,18 +144,86 @@ def build_problem(flow: io.FlowField, *, D: float, S: float, shear: str, thresho
         Fxs.append(Fx)
         Fys.append(Fy)
         gys.append(grid.face_shear(flow.velocity_x[k], flow.velocity_y[k], active, oy, shear))
+    outlet = None if flow.outlet is None else (flow.outlet & active)
     problem = Problem(
         grid=grid, active=active, times=np.asarray(flow.time, float), Fx=np.array(Fxs),
         Fy=np.array(Fys), gy=np.array(gys), vx=flow.velocity_x, vy=flow.velocity_y, D=D, S=S,
-        shear=shear, outlet=flow.outlet,
+        shear=shear, outlet=outlet if outlet is not None and outlet.any() else None,
     )
+    imbalance = 0.0
+    if nt > 1 and proj is not None:
+        imbalance = _volume_change(problem, flow, phi)
     diag = {
         "flow_divergence_before_projection_rel_l1": max(b[0] for b in before),
         "flow_divergence_before_projection_max_per_s": max(b[1] for b in before),
         "flow_divergence_after_projection_rel_l1": max((a[0] for a in after), default=np.nan),
         "material_components": proj.ncomp if proj is not None else -1,
+        "material_volume_imbalance_rel": imbalance,
     }
     return problem, diag
+
+
+def _volume_change(problem: Problem, flow: io.FlowField, phi: np.ndarray) -> float:
+    """Set up the fluxes of a transient field whose material moves (fills ``problem``).
+
+    The file's material volume ``m = phi V`` is linear in time between samples. On interval
+    ``k`` only cells holding material at ``t_k`` or ``t_{k+1}`` take part; there the face fluxes
+    are ``(1 - a) P_k F(t_k) + a P_k F(t_{k+1}) + G_k``: the divergence-free projections (on that
+    interval's cells) of the sampled velocities plus a gradient field ``G_k`` whose divergence is
+    ``-dm/dt - s``; the sink ``s`` (outlet cells, shared in proportion to cell volume) discharges
+    what the connected material loses. The computed ``m`` then follows the file's. Before the
+    first and after the last sample the end samples are used with ``G = 0``. Returns the
+    relative material-volume change that no outlet could take (0 for a consistent field).
+    """
+    grid = problem.grid
+    act = problem.active
+    V = grid.V
+    m_file = np.clip(phi, 0.0, 1.0) * V[None] * act[None]
+    ts = problem.times
+    nt = ts.size
+    outlet = problem.outlet if problem.outlet is not None else np.zeros(grid.shape, bool)
+    cache = {}
+
+    def projector(mask):
+        key = mask.tobytes()
+        if key not in cache:
+            ox, oy = grid.open_faces(mask)
+            cache[key] = (Projector(grid, mask, ox, oy), ox, oy)
+        return cache[key]
+
+    def projected(k, proj, ox, oy):
+        Fx, Fy = grid.face_fluxes(flow.velocity_x[k], flow.velocity_y[k], ox, oy)
+        return proj.project(Fx, Fy)
+
+    parts = {}
+    lost, total = 0.0, float(m_file[0].sum())
+    for k in range(-1, nt):
+        ka, kb = max(k, 0), min(k + 1, nt - 1)
+        mask = act & ((m_file[ka] > 0) | (m_file[kb] > 0))
+        if not mask.any():
+            mask = act
+        proj, ox, oy = projector(mask)
+        fa = projected(ka, proj, ox, oy)
+        fb = fa if kb == ka else projected(kb, proj, ox, oy)
+        sink = np.zeros(grid.shape)
+        g = (np.zeros_like(fa[0]), np.zeros_like(fa[1]))
+        if 0 <= k < nt - 1:
+            mdot = (m_file[kb] - m_file[ka]) / (ts[kb] - ts[ka])
+            labels = np.full(grid.shape, -1)
+            labels[mask] = proj.labels
+            for comp in range(proj.ncomp):
+                in_c = labels == comp
+                loss = -float(mdot[in_c].sum())
+                out_c = in_c & outlet
+                if loss > 0 and out_c.any():
+                    sink[out_c] = loss * V[out_c] / V[out_c].sum()
+                else:
+                    lost += abs(loss) * (ts[kb] - ts[ka])
+            g = proj.project(g[0], g[1], target=np.where(mask, -mdot - sink, 0.0))
+        parts[k] = (fa, fb, g, sink)
+    problem.parts = parts
+    problem.m0 = problem.at(m_file, 0.0)
+    return lost / total if total > 0 else 0.0
 
 
 class _Progress:
@@ -261,29 +329,43 @@ def solve(
     else:
         step_dt = SAFETY * limit if np.isfinite(limit) else t_end / 10.0
     grid = problem.grid
-    V = grid.V
-    q_init = float(np.sum(c[active] * V[active]))
-    l_init = float(np.sum((1 - c[active]) * V[active]))
-    frames, ftimes = [], []
+    variable = hasattr(stepper, "discharged_m")
+    m = stepper.m if variable else np.where(active, grid.V, 0.0)
+    q_init = float(np.sum(c * m))
+    l_init = float(np.sum((1 - c) * m))
+    frames, ftimes, out_m, out_q = [], [], [], []
+
+    def record(t):
+        f = c.copy()
+        if variable:
+            f[stepper.m < thr * grid.V] = np.nan
+            out_m.append(stepper.discharged_m)
+            out_q.append(stepper.discharged_q)
+        frames.append(f)
+        ftimes.append(t)
+
     if stops[0] <= 0.0:
-        frames.append(c.copy())
-        ftimes.append(0.0)
+        record(0.0)
     report = _Progress(progress, t_end)
     steady_time = None
     t, steps = 0.0, 0
-    for t, steps, rate in march(stepper, c, t0=0.0, t_end=t_end, dt=step_dt, stops=stops):
+    # steps never straddle flow sample times (the volume-change fields are per interval)
+    halts = np.union1d(stops, problem.times[(problem.times > 0) & (problem.times < t_end)])
+    for t, steps, rate in march(stepper, c, t0=0.0, t_end=t_end, dt=step_dt, stops=halts):
         if tol is not None and rate <= tol:
             steady_time = t
-            frames.append(c.copy())
-            ftimes.append(t)
+            record(t)
             break
         if np.any(np.abs(stops - t) <= 1e-12 * max(1.0, t)):
-            frames.append(c.copy())
-            ftimes.append(t)
+            record(t)
         report(t, steps)
     report(t, steps, force=True)
-    q_end = float(np.sum(c[active] * V[active]))
-    l_end = float(np.sum((1 - c[active]) * V[active]))
+    if variable:
+        q_end = float(np.sum(stepper.q)) + stepper.discharged_q
+        l_end = float(np.sum(stepper.m - stepper.q)) + stepper.discharged_m - stepper.discharged_q
+    else:
+        q_end = float(np.sum(c * m))
+        l_end = float(np.sum((1 - c) * m))
     conc = np.full((len(frames),) + full.shape, np.nan)
     conc[(slice(None),) + sl] = np.array(frames)
     conc[:, ~active_full] = np.nan
@@ -319,6 +401,16 @@ def solve(
         },
         attrs=attrs,
     )
+    if problem.outlet is not None:
+        total = float(np.sum(problem.m0)) if variable else float(np.sum(m))
+        om, oq = np.asarray(out_m or [0.0] * len(frames)), np.asarray(out_q or [0.0] * len(frames))
+        dm, dq = np.diff(om, prepend=0.0), np.diff(oq, prepend=0.0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            fines = np.where(dm > 0, dq / np.where(dm > 0, dm, 1.0), np.nan)
+        ds["discharged_mass_fraction"] = ("time", om / total,
+                                          metadata.attrs("discharged_mass_fraction"))
+        ds["discharged_fines_fraction"] = ("time", fines,
+                                           metadata.attrs("discharged_fines_fraction"))
     return ds
 
 

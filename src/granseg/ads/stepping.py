@@ -36,6 +36,20 @@ class Problem:
     outlet: np.ndarray | None = None
     sink: np.ndarray | None = None
     m0: np.ndarray | None = None
+    parts: dict | None = None
+
+    @property
+    def transient(self) -> bool:
+        return self.times.size > 1
+
+    def interval(self, t: float) -> int:
+        """Sample interval holding ``t``: ``k`` for ``[t_k, t_k+1)``, -1 before, nt-1 after."""
+        ts = self.times
+        if t < ts[0]:
+            return -1
+        if t >= ts[-1]:
+            return ts.size - 1
+        return int(np.searchsorted(ts, t, side="right") - 1)
 
     @property
     def nt(self) -> int:
@@ -80,10 +94,17 @@ class FVStepper:
         self.dq = np.empty(g.shape)
         a, b = (1.0, 2.0) if scheme.order == 2 else (0.5, 1.0)
         dts = []
-        for k in range(p.nt):
-            absF = _cell_sum(g, np.abs(p.Fx[k]), np.abs(p.Fy[k]))
+        if p.parts is not None:  # transient: the fluxes of every interval, at both ends
+            samples = [(fa[0] + g_[0], fa[1] + g_[1]) for fa, _, g_, _ in p.parts.values()]
+            samples += [(fb[0] + g_[0], fb[1] + g_[1]) for _, fb, g_, _ in p.parts.values()]
+        else:
+            samples = list(zip(p.Fx, p.Fy, strict=True))
+        for k, (fx_k, fy_k) in enumerate(samples):
+            kw = min(k, p.nt - 1) if p.parts is None else 0
+            absF = _cell_sum(g, np.abs(fx_k), np.abs(fy_k))
             K = _cell_sum(g, self.Kx, self.Ky)
-            W = np.maximum(self.Wy[k][:-1, :], self.Wy[k][1:, :])
+            Wk = self.Wy[kw] if p.parts is None else self.Wy.max(axis=0)
+            W = np.maximum(Wk[:-1, :], Wk[1:, :])
             rate = a * absF + K + b * W
             with np.errstate(divide="ignore"):
                 lim = np.where(p.active & (rate > 0), g.V / np.where(rate > 0, rate, 1.0), np.inf)
@@ -103,6 +124,62 @@ class FVStepper:
             p.grid.periodic_x, self.scheme.order, self.scheme.lim, dt, self.scheme.stages,
             self.c1, self.dq,
         )
+
+
+class FVVariableStepper(FVStepper):
+    """Finite-volume stepper for transient fields: material volume ``m`` and fines volume ``q``.
+
+    ``dm/dt = -div F - s`` and ``dq/dt = -div(F c_face) + exchange - s c`` with the fluxes of
+    :func:`granseg.ads.solver._volume_change`; ``c = q / m``. Diffusive and percolation
+    conductances are scaled by the smaller fill ``m / V`` of the two cells of a face. Species in
+    the vessel plus discharged stay equal to the initial amounts to round-off. ``discharged_m``,
+    ``discharged_q`` accumulate the volumes that left through outlet cells.
+    """
+
+    def __init__(self, scheme, p: Problem):
+        super().__init__(scheme, p)
+        g = p.grid
+        self.m = np.where(p.active, p.m0, 0.0)
+        self.q = None
+        self.mfloor = 1e-12 * g.V
+        self.work = [np.empty(g.shape) for _ in range(5)]
+        self.discharged_m = 0.0
+        self.discharged_q = 0.0
+
+    def fluxes(self, t: float, k: int):
+        p = self.p
+        (ax, ay), (bx, by), (gx, gy), sink = p.parts[k]
+        ts = p.times
+        a = 0.0 if not 0 <= k < ts.size - 1 else (t - ts[k]) / (ts[k + 1] - ts[k])
+        return (1 - a) * ax + a * bx + gx, (1 - a) * ay + a * by + gy, sink
+
+    def step(self, c: np.ndarray, t: float, dt: float) -> float:
+        p, g = self.p, self.p.grid
+        if self.q is None:
+            self.q = c * self.m
+        k = p.interval(t + 0.5 * dt)  # steps never straddle sample times (see solve)
+        Fx0, Fy0, s0 = self.fluxes(t, k)
+        Fx1, Fy1, s1 = self.fluxes(t + dt, k)
+        fill = np.where(p.active, self.m / g.V, 0.0)
+        fx = np.ones_like(self.Kx)
+        fx[:, 1:-1] = np.minimum(fill[:, :-1], fill[:, 1:])
+        if g.periodic_x:
+            fx[:, 0] = fx[:, -1] = np.minimum(fill[:, -1], fill[:, 0])
+        fy = np.ones_like(self.Ky)
+        fy[1:-1, :] = np.minimum(fill[:-1, :], fill[1:, :])
+        Wy0, Wy1 = p.at(self.Wy, t) * fy, p.at(self.Wy, t + dt) * fy
+        old = c.copy()
+        cw, dq, q1, m1, c1 = self.work
+        om, oq = kernels.fv_step_variable(
+            self.q, self.m, self.act, Fx0, Fy0, Fx1, Fy1, s0, s1, self.Kx * fx, self.Ky * fy,
+            Wy0, Wy1, g.periodic_x, self.scheme.order, self.scheme.lim, dt, cw, dq, q1, m1,
+            c1, self.mfloor,
+        )
+        self.discharged_m += om
+        self.discharged_q += oq
+        c[...] = np.where(self.m > self.mfloor, self.q / np.where(self.m > 0, self.m, 1.0), 0.0)
+        d = np.abs(c - old)[p.active]
+        return float(d.max(initial=0.0)) / dt if np.all(np.isfinite(d)) else float("nan")
 
 
 class LWStepper:
