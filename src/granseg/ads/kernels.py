@@ -40,12 +40,15 @@ def fv_rhs(c, act, Fx, Kx, Fy, Ky, Wy, sink, periodic, order, lim, dq):
     """Rate of change of fines volume per cell, ``dq`` (volume/s), for concentration ``c``.
 
     ``sink`` (ny, nx) is the bulk volume outflow rate of outlet cells (zero elsewhere); it removes
-    fines at rate ``sink * c``.
+    fines at rate ``sink * c``. A ``(0, 0)`` array means no sink.
     """
     ny, nx = c.shape
-    for i in range(ny):
-        for j in range(nx):
-            dq[i, j] = -sink[i, j] * c[i, j]
+    if sink.shape[0] == ny:
+        for i in range(ny):
+            for j in range(nx):
+                dq[i, j] = -sink[i, j] * c[i, j]
+    else:  # no outlet: an empty (0, 0) sink array
+        dq[:, :] = 0.0
     j0 = 0 if periodic else 1
     for i in range(ny):
         for jf in range(j0, nx):
@@ -111,28 +114,43 @@ def fv_rhs(c, act, Fx, Kx, Fy, Ky, Wy, sink, periodic, order, lim, dq):
 
 
 @njit(cache=True, error_model="numpy")
-def fv_step(c, invm, act, Fx, Kx, Fy, Ky, Wy, sink, periodic, order, lim, dt, stages, c1, dq):
-    """Advance ``c`` in place by one step of forward Euler (``stages == 1``) or SSP-RK2
-    (Shu-Osher, ``stages == 2``) for a fixed material volume ``m = 1 / invm`` per cell.
+def fv_step(c, invm, act, Fx, Kx, Fy, Ky, Wy, sink, periodic, order, lim, dt, stages, c1, dq,
+            c0):
+    """Advance ``c`` in place by one step for a fixed material volume ``m = 1 / invm`` per cell.
 
-    Returns ``max |c_new - c_old| / dt`` over material cells (1/s).
+    ``stages == 1``: forward Euler. ``stages = s >= 2``: the optimal s-stage, second-order
+    strong-stability-preserving Runge-Kutta method SSPRK(s,2) (Spiteri & Ruuth 2002, SIAM J.
+    Numer. Anal. 40, 469; s = 2 is Shu & Osher's Heun form): s - 1 forward-Euler substeps of
+    ``dt/(s-1)``, then ``c = c0/s + (s-1)/s * (w + dt/(s-1) L(w))``. Its SSP coefficient is s - 1,
+    so it is bounded for ``dt <= (s - 1) dt_FE``. Returns ``max |c_new - c_old| / dt`` (1/s).
     """
     ny, nx = c.shape
-    fv_rhs(c, act, Fx, Kx, Fy, Ky, Wy, sink, periodic, order, lim, dq)
+    if stages == 1:
+        h = dt
+    else:
+        h = dt / (stages - 1)
     for i in range(ny):
         for j in range(nx):
-            c1[i, j] = c[i, j] + dt * dq[i, j] * invm[i, j] if act[i, j] else c[i, j]
-    if stages == 2:
+            c0[i, j] = c[i, j]
+            c1[i, j] = c[i, j]
+    for _ in range(max(stages - 1, 1)):
         fv_rhs(c1, act, Fx, Kx, Fy, Ky, Wy, sink, periodic, order, lim, dq)
+        for i in range(ny):
+            for j in range(nx):
+                if act[i, j]:
+                    c1[i, j] += h * dq[i, j] * invm[i, j]
+    if stages >= 2:
+        fv_rhs(c1, act, Fx, Kx, Fy, Ky, Wy, sink, periodic, order, lim, dq)
+    a = 1.0 / stages
     rate = 0.0
     for i in range(ny):
         for j in range(nx):
             if act[i, j]:
-                if stages == 2:
-                    new = 0.5 * c[i, j] + 0.5 * (c1[i, j] + dt * dq[i, j] * invm[i, j])
+                if stages >= 2:
+                    new = a * c0[i, j] + (1.0 - a) * (c1[i, j] + h * dq[i, j] * invm[i, j])
                 else:
                     new = c1[i, j]
-                d = abs(new - c[i, j])
+                d = abs(new - c0[i, j])
                 if not d <= rate:  # also catches NaN
                     rate = d
                 c[i, j] = new

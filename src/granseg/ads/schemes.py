@@ -24,14 +24,19 @@ class FiniteVolumeScheme:
     ``W c_above (1 - c_below)`` with ``W = S |gamma|_face A >= 0`` (a monotone flux for
     ``f(c) = S |gamma| c (1 - c)``, cf. Gray & Thornton 2005), using limited reconstructions of
     ``c_above`` and ``c_below`` at the face when ``order=2``. Diffusion: central two-point flux
-    ``D A (c_R - c_L) / h``. Time: forward Euler (``stages=1``) or the two-stage strong-stability-
-    preserving Runge-Kutta method of Shu & Osher (1988, J. Comput. Phys. 77, 439), ``stages=2``.
+    ``D A (c_R - c_L) / h``. Time: forward Euler (``stages=1``) or the optimal s-stage
+    second-order strong-stability-preserving Runge-Kutta method SSPRK(s,2) (Spiteri & Ruuth
+    2002, SIAM J. Numer. Anal. 40, 469; s = 2 is the Heun form of Shu & Osher 1988, J. Comput.
+    Phys. 77, 439), whose SSP coefficient s - 1 allows ``s - 1`` times the forward-Euler step
+    for ``s`` right-hand sides. Transient fields with moving material use SSPRK(2,2).
 
-    Stability and boundedness bound (per forward-Euler stage, kept by SSP-RK2): with limited face
+    Stability and boundedness bound (per forward-Euler stage; SSPRK(s,2) steps are convex
+    combinations of such stages): with limited face
     values the update is a positive combination of neighbour differences, so
     ``c`` stays in [0, 1] without clipping if, in every material cell,
     ``dt <= m / (a sum|F| + sum K + b max(W_top, W_bottom))`` with ``a = 1, b = 2`` (MUSCL) or
-    ``a = 1/2, b = 1`` (upwind); ``m`` is the cell volume, ``F`` the face volume fluxes, ``K``
+    ``a = 1/2, b = 1`` (upwind), times the SSP coefficient ``s - 1`` of SSPRK(s,2);
+    ``m`` is the cell volume, ``F`` the face volume fluxes, ``K``
     the diffusive conductances ``D A / h``, ``W`` the percolation conductances.
     """
 
@@ -111,12 +116,16 @@ SCHEMES: dict[str, object] = {
     s.name: s
     for s in (
         FiniteVolumeScheme(
-            "muscl-vanleer", order=2, stages=2, limiter="vanleer",
+            "muscl-vanleer", order=2, stages=4, limiter="vanleer",
             description="FV, MUSCL + van Leer limiter, limited two-point percolation flux, "
-            "central diffusion, SSP-RK2; conservative, bounded without clipping, 2nd order",
+            "central diffusion, SSPRK(4,2); conservative, bounded without clipping, 2nd order",
         ),
         FiniteVolumeScheme(
-            "muscl-minmod", order=2, stages=2, limiter="minmod",
+            "muscl-vanleer-rk2", order=2, stages=2, limiter="vanleer",
+            description="as muscl-vanleer with two-stage SSPRK(2,2) (Shu-Osher Heun)",
+        ),
+        FiniteVolumeScheme(
+            "muscl-minmod", order=2, stages=4, limiter="minmod",
             description="as muscl-vanleer with the more diffusive minmod limiter",
         ),
         FiniteVolumeScheme(

@@ -90,8 +90,10 @@ class FVStepper:
         self.act = p.active.astype(np.uint8)
         self.invm = np.where(p.active, 1.0 / g.V, 0.0)
         self.zero_sink = np.zeros(g.shape)
+        self.no_sink = np.zeros((0, 0))
         self.c1 = np.empty(g.shape)
         self.dq = np.empty(g.shape)
+        self.c0 = np.empty(g.shape)
         a, b = (1.0, 2.0) if scheme.order == 2 else (0.5, 1.0)
         dts = []
         if p.parts is not None:  # transient: the fluxes of every interval, at both ends
@@ -109,20 +111,22 @@ class FVStepper:
             with np.errstate(divide="ignore"):
                 lim = np.where(p.active & (rate > 0), g.V / np.where(rate > 0, rate, 1.0), np.inf)
             dts.append(float(lim.min()))
-        self.dt_limit = min(dts)
+        # SSPRK(s,2) has SSP coefficient s - 1 (forward Euler and the transient stepper: 1)
+        ssp = scheme.stages - 1 if scheme.stages >= 2 and p.parts is None else 1
+        self.dt_limit = ssp * min(dts)
         self.bound = (
             f"{'MUSCL' if scheme.order == 2 else 'upwind'} boundedness bound "
-            f"dt <= V / ({a:g} sum|F| + sum D A/h + {b:g} max S|gamma| A)"
+            f"dt <= {ssp} V / ({a:g} sum|F| + sum D A/h + {b:g} max S|gamma| A)"
         )
 
     def step(self, c: np.ndarray, t: float, dt: float) -> float:
         p = self.p
-        tm = t + 0.5 * dt  # coefficients frozen at the midpoint keep SSP-RK2 second order
+        tm = t + 0.5 * dt  # coefficients frozen at the midpoint keep SSPRK(s,2) second order
         Fx, Fy, Wy = p.at(p.Fx, tm), p.at(p.Fy, tm), p.at(self.Wy, tm)
         return kernels.fv_step(
-            c, self.invm, self.act, Fx, self.Kx, Fy, self.Ky, Wy, self.zero_sink,
+            c, self.invm, self.act, Fx, self.Kx, Fy, self.Ky, Wy, self.no_sink,
             p.grid.periodic_x, self.scheme.order, self.scheme.lim, dt, self.scheme.stages,
-            self.c1, self.dq,
+            self.c1, self.dq, self.c0,
         )
 
 
@@ -298,12 +302,3 @@ def march(stepper, c: np.ndarray, *, t0: float, t_end: float, dt: float, stops):
                 f"non-finite concentration at t={t:.6g} s after {n} steps (dt={h:.3g} s)"
             )
         yield t, n, rate
-
-
-def kernels_warm() -> None:
-    """Compile (or load from cache) the numba kernels on a tiny problem."""
-    c = np.full((3, 3), 0.5)
-    z = np.zeros((3, 3))
-    act = np.ones((3, 3), np.uint8)
-    kernels.fv_step(c, np.ones((3, 3)), act, np.zeros((3, 4)), np.zeros((3, 4)), np.zeros((4, 3)),
-                    np.zeros((4, 3)), np.zeros((4, 3)), z, False, 2, 0, 0.1, 2, z.copy(), z.copy())
