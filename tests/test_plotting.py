@@ -98,12 +98,15 @@ def test_verification_figure_from_table(tmp_path):
     lines = ["scheme,case,grid,error,observed_order,mass_error,wall_time_s"]
     for n in (16, 32, 64):
         lines.append(f"lw,logistic,{n},{1.0 / n**2},2.0,1e-15,{n * 1e-3}")
-        lines.append(f"upwind,logistic,{n}x{n // 2},{1.0 / n},,1e-15,{n * 5e-4}")
+        lines.append(f"upwind,logistic,{n}x2,{1.0 / n},,1e-15,{n * 5e-4}")
+    lines.append("lw,closed-vessel,32x32,1e-15,,1e-16,0.01")
     csv.write_text("\n".join(lines) + "\n")
     rows = verification.read_table(csv)
-    assert verification.grid_size("64x16") == pytest.approx(32.0)
+    assert verification.grid_size("64x2") == 64.0 and verification.grid_size(32) == 32.0
     fig = verification.figure_verification(rows)
-    assert len(fig.axes[0].lines) == 2 and len(fig.axes[1].lines) == 2
+    top, bottom = fig.axes  # one column: the one refined case
+    assert len(top.lines) == 2 and len(bottom.lines) == 2  # one refined case, two schemes
+    assert any("closed-vessel" in t.get_text() for t in fig.texts)
     png = tmp_path / "v.png"
     save_figure(fig, png)
     assert is_png(png)

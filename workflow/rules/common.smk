@@ -3,6 +3,7 @@
 import re
 from pathlib import Path
 
+import granseg
 from granseg import config as gconfig
 
 gconfig.check_consistency(config)
@@ -32,6 +33,19 @@ wildcard_constraints:
     run=_alternatives(DRUM_RUNS),
     grid=_alternatives([gconfig.grid_label(f) for f in GRID_FACTORS if f != 1.0]),
     fig=r"\d\d",
+
+
+def package_code(*parts):
+    """Source files of the granseg modules a rule runs, as inputs: editing them reruns the rule.
+
+    (Snakemake tracks a rule's own script; the package code it calls is tracked this way.)
+    """
+    root = Path(granseg.__file__).parent
+    files = []
+    for part in parts:
+        path = root / part
+        files += sorted(path.rglob("*.py")) if path.is_dir() else [path]
+    return [str(f) for f in files]
 
 
 def drum_flow(run):

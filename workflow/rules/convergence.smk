@@ -5,6 +5,8 @@
 rule run_ads_verification:
     message:
         "ADS verification against exact solutions"
+    input:
+        code=package_code("ads"),
     output:
         table=report(
             "results/verification/ads.csv", caption="../report/ads_csv.rst", category="Verification"
@@ -27,6 +29,8 @@ rule run_ads_verification:
 rule generate_flow_field_on_grid:
     message:
         "Analytic thin-layer flow field of {wildcards.scene} on grid {wildcards.grid}"
+    input:
+        code=package_code("flows", "io.py"),
     output:
         flow="results/{scene}/convergence/{grid}/fields.nc",
         record="results/{scene}/convergence/{grid}/fields.yaml",
@@ -55,6 +59,7 @@ rule compare_ads_grids:
         "Grid dependence of the drum centre-line profile"
     input:
         concentration=concentration(GRID_RUNS),
+        code=package_code("plotting/profiles.py"),
     output:
         table=report("results/tables/table5.csv", caption="../report/table5.rst", category="Drum"),
         record="results/tables/table5.yaml",

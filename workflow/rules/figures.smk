@@ -7,6 +7,7 @@ rule plot_figure_05:
         "Fig. 5: drum concentration snapshots"
     input:
         concentration=concentration([BASELINE]),
+        code=package_code("plotting"),
     output:
         png=report("results/figures/fig05.png", caption="../report/fig05.rst", category="Drum"),
         pdf="results/figures/fig05.pdf",
@@ -31,6 +32,7 @@ rule plot_figure_06:
     input:
         concentration=concentration([BASELINE]),
         reference=reference_file(DRUM["reference"].get("dem_centreline")),
+        code=package_code("plotting"),
     output:
         png=report("results/figures/fig06.png", caption="../report/fig06.rst", category="Drum"),
         pdf="results/figures/fig06.pdf",
@@ -54,6 +56,7 @@ rule plot_figure_07:
     input:
         sweep_D=concentration(SWEEP_D),
         sweep_S=concentration(SWEEP_S),
+        code=package_code("plotting"),
     output:
         png=report("results/figures/fig07.png", caption="../report/fig07.rst", category="Drum"),
         pdf="results/figures/fig07.pdf",
@@ -78,6 +81,7 @@ rule plot_ads_verification:
         "ADS verification figure"
     input:
         table="results/verification/ads.csv",
+        code=package_code("plotting"),
     output:
         png=report(
             "results/figures/verification_ads.png",

@@ -7,6 +7,8 @@
 rule generate_flow_field:
     message:
         "Analytic thin-layer flow field of {wildcards.scene}"
+    input:
+        code=package_code("flows", "io.py"),
     output:
         flow="results/{scene}/flow/fields.nc",
         record="results/{scene}/flow/fields.yaml",

@@ -8,6 +8,7 @@ rule solve_segregation:
         "ADS run {wildcards.run} of the drum"
     input:
         flow=lambda w: drum_flow(w.run),
+        code=package_code("ads"),
     output:
         concentration="results/drum/segregation/{run}/concentration.nc",
         record="results/drum/segregation/{run}/concentration.yaml",

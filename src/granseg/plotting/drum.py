@@ -128,7 +128,7 @@ def figure_07(sweep_D, sweep_S, radius: float):
             ax.plot(c, z, color=colour, label=fmt(value))
         _profile_axes(ax)
         ax.set_title(title, fontsize=10)
-        ax.legend(loc="upper right", fontsize=8)
+        ax.legend(loc="lower right", fontsize=8)  # the profiles leave this corner empty
     b.set_ylabel("")
     return fig
 

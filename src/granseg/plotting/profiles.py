@@ -124,9 +124,10 @@ def grid_dependence(datasets, grid_factors, radius: float) -> list[dict]:
     Returns
     -------
     list of dict
-        One row per grid: ``grid_factor``, ``nx``, ``ny``, ``points`` (centre-line points
-        compared), ``mean_abs_diff``, ``max_abs_diff`` and ``mean_rel_diff_percent`` =
-        100 sum|c - c_fine| / sum|c_fine| (relative L1 difference; c_s may vanish pointwise).
+        One row per grid, coarsest first: ``grid_factor``, ``nx``, ``ny``, ``points``
+        (centre-line points compared), ``mean_abs_diff``, ``max_abs_diff`` and
+        ``mean_rel_diff_percent`` = 100 sum|c - c_fine| / sum|c_fine| (relative L1 difference;
+        c_s may vanish pointwise).
     """
     profiles = [centre_line(ds, radius) for ds in datasets]
     sizes = [ds.sizes["x"] * ds.sizes["y"] for ds in datasets]
@@ -146,4 +147,4 @@ def grid_dependence(datasets, grid_factors, radius: float) -> list[dict]:
             "mean_rel_diff_percent": float(100 * diff.sum() / np.abs(cf[keep]).sum()),
             "max_abs_diff": float(diff.max()),
         })
-    return rows
+    return sorted(rows, key=lambda r: r["grid_factor"])

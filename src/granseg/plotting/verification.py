@@ -1,8 +1,9 @@
 """ADS verification figure: error against grid size and against wall time, per scheme and case.
 
 Reads the rows of ``results/verification/ads.csv`` (columns ``scheme, case, grid, error,
-observed_order, mass_error, wall_time_s``). The grid is plotted as cells per direction: a numeric
-``grid`` is used as is; a text such as ``"64x32"`` gives the geometric mean of its numbers.
+observed_order, mass_error, wall_time_s``). The grid is plotted as the number of cells along the
+refined direction: a numeric ``grid`` is used as is; a text such as ``"64x2"`` gives its largest
+number (a 1-D case run on a 64 x 2 grid counts as 64 cells).
 """
 
 from __future__ import annotations
@@ -40,17 +41,20 @@ def _number(value) -> float:
 
 
 def grid_size(grid) -> float:
-    """Cells per direction of a ``grid`` entry (number, or text like ``"64x32"``)."""
+    """Cells along the refined direction of a ``grid`` entry (number, or text like ``"64x2"``)."""
     if isinstance(grid, (int, float, np.integer, np.floating)):
         return float(grid)
     numbers = [float(v) for v in re.findall(r"\d+(?:\.\d+)?", str(grid))]
     if not numbers:
         return float("nan")
-    return float(np.prod(numbers) ** (1 / len(numbers)))
+    return max(numbers)
 
 
 def figure_verification(rows):
-    """Error vs grid size (a) and vs wall time (b), one line per (scheme, case).
+    """Error vs grid size (top row) and vs wall time (bottom row), one column per case.
+
+    Cases run on a single grid (exactness or conservation checks, no order to observe) are
+    listed in a note under the figure with their largest error; the numbers are in the table.
 
     Parameters
     ----------
@@ -61,34 +65,47 @@ def figure_verification(rows):
     -------
     matplotlib.figure.Figure
     """
-    groups = defaultdict(list)
+    by_case = defaultdict(lambda: defaultdict(list))
     for r in rows:
-        groups[(str(r["scheme"]), str(r["case"]))].append(r)
-    fig, (a, b) = plt.subplots(1, 2, figsize=(9, 4), layout="constrained")
-    for k, ((scheme, case), rs) in enumerate(sorted(groups.items())):
-        n = np.array([grid_size(r["grid"]) for r in rs])
-        e = np.array([_number(r["error"]) for r in rs])
-        w = np.array([_number(r["wall_time_s"]) for r in rs])
-        order = np.array([_number(r["observed_order"]) for r in rs])
-        ok = np.isfinite(n) & np.isfinite(e) & (e > 0)
-        if not ok.any():
-            continue
-        i = np.argsort(n[ok])
-        p = order[np.isfinite(order)]
-        label = f"{scheme}: {case}" + (f" (order {p[-1]:.2f})" if p.size else "")
-        style = dict(marker="os^vD<>"[k % 7], color=f"C{k % 10}")
-        a.loglog(n[ok][i], e[ok][i], label=label, **style)
-        good = ok & np.isfinite(w) & (w > 0)
-        if good.any():
-            j = np.argsort(w[good])
-            b.loglog(w[good][j], e[good][j], **style)
-    a.set_xlabel("cells per direction")
-    a.set_ylabel("error")
-    a.set_title("(a) error vs grid", fontsize=10)
-    b.set_xlabel("wall time (s)")
-    b.set_title("(b) error vs wall time", fontsize=10)
-    for ax in (a, b):
-        ax.grid(alpha=0.3, which="both")
-    if groups:
-        a.legend(fontsize=7)
+        by_case[str(r["case"])][str(r["scheme"])].append(r)
+    refined = [c for c, sch in by_case.items() if max(len(v) for v in sch.values()) > 1]
+    single = [c for c in by_case if c not in refined]
+    schemes = sorted({str(r["scheme"]) for r in rows})
+    style = {name: dict(marker="os^vD<>"[k % 7], color=f"C{k % 10}")
+             for k, name in enumerate(schemes)}
+    ncol = max(len(refined), 1)
+    fig, axes = plt.subplots(2, ncol, figsize=(3.6 * ncol, 6.4), squeeze=False,
+                             layout="constrained")
+    for j, case in enumerate(refined):
+        top, bottom = axes[0, j], axes[1, j]
+        for scheme, rs in sorted(by_case[case].items()):
+            n = np.array([grid_size(r["grid"]) for r in rs])
+            e = np.array([_number(r["error"]) for r in rs])
+            w = np.array([_number(r["wall_time_s"]) for r in rs])
+            p = np.array([_number(r["observed_order"]) for r in rs])
+            ok = np.isfinite(n) & np.isfinite(e) & (e > 0)
+            if not ok.any():
+                continue
+            i = np.argsort(n[ok])
+            p = p[np.isfinite(p)]
+            top.loglog(n[ok][i], e[ok][i], label=f"{scheme}" + (f" ({p[0]:.2f})" if p.size else ""),
+                       **style[scheme])
+            good = ok & np.isfinite(w) & (w > 0)
+            if good.any():
+                k = np.argsort(w[good])
+                bottom.loglog(w[good][k], e[good][k], **style[scheme])
+        top.set_title(case, fontsize=10)
+        top.set_xlabel("cells along the refined direction", fontsize=8)
+        bottom.set_xlabel("wall time (s)", fontsize=8)
+        top.legend(fontsize=6, title="scheme (observed order)", title_fontsize=6)
+        for ax in (top, bottom):
+            ax.grid(alpha=0.3, which="both")
+            ax.tick_params(labelsize=7)
+    axes[0, 0].set_ylabel("error")
+    axes[1, 0].set_ylabel("error")
+    if single:
+        worst = {c: max(_number(r["error"]) for rs in by_case[c].values() for r in rs)
+                 for c in single}
+        note = "; ".join(f"{c}: max error {v:.1e}" for c, v in worst.items())
+        fig.text(0.5, -0.01, f"single-grid cases - {note}", ha="center", va="top", fontsize=7)
     return fig
