@@ -12,6 +12,15 @@ validate(config, "workflow/schemas/config.schema.yaml")
 
 
 include: "workflow/rules/common.smk"
+
+
+# Wildcards match only the names the configuration defines.
+wildcard_constraints:
+    scene=_alternatives(config["scenes"]),
+    run=_alternatives(DRUM_RUNS),
+    grid=_alternatives([gconfig.grid_label(f) for f in GRID_FACTORS if f != 1.0]),
+
+
 include: "workflow/rules/flow.smk"
 include: "workflow/rules/segregation.smk"
 include: "workflow/rules/convergence.smk"

@@ -28,15 +28,8 @@ def scenes_with_flow_source(source):
     return [name for name, s in config["scenes"].items() if s["flow"]["source"] == source]
 
 
-wildcard_constraints:
-    scene=_alternatives(config["scenes"]),
-    run=_alternatives(DRUM_RUNS),
-    grid=_alternatives([gconfig.grid_label(f) for f in GRID_FACTORS if f != 1.0]),
-    fig=r"\d\d",
-
-
 def package_code(*parts):
-    """Source files of the granseg modules a rule runs, as inputs: editing them reruns the rule.
+    """Source files of the granseg modules run by a job, as inputs; editing them reruns the job.
 
     (Snakemake tracks a rule's own script; the package code it calls is tracked this way.)
     """
