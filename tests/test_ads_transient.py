@@ -78,3 +78,18 @@ def test_time_dependent_rotation_interpolates_linearly_and_conserves():
     assert abs(ds.attrs["fines_relative_change"]) < 1e-12
     c = ds["concentration_small"].values
     assert np.nanmin(c) >= -1e-15 and np.nanmax(c) <= 1 + 1e-15
+
+
+def test_seed_needs_values_where_the_field_holds_material_at_the_start(tmp_path):
+    """Runs start at t = 0 on the flow file's clock: a state taken after part of the column
+    emptied lacks values (NaN) in cells that are full at t = 0, and is refused by name."""
+    flow = emptying_column()
+    out = ads.run(flow, tmp_path / "c.nc", diffusivity=0.0, percolation_length=0.0,
+                  initial_fines=0.3, t_end=3.0)
+    with pytest.raises(ads.solver.ParameterError, match="value nan at y=0.0075 m"):
+        ads.solve(flow, diffusivity=0.0, percolation_length=0.0, initial_fines=out, t_end=1.0)
+    early = ads.run(flow, tmp_path / "e.nc", diffusivity=0.0, percolation_length=0.0,
+                    initial_fines=0.3, t_end=0.25)
+    ds = ads.solve(flow, diffusivity=0.0, percolation_length=0.0, initial_fines=early,
+                   t_end=1.0)
+    assert np.nanmax(np.abs(ds["concentration_small"].values - 0.3)) < 1e-12

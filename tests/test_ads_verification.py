@@ -88,12 +88,22 @@ def test_paper_scheme_numpy_and_numba_agree():
     np.testing.assert_allclose(out[0], out[1], rtol=0, atol=1e-13)
 
 
-def test_run_cases_rows_cover_every_scheme():
-    r = v._rows("upwind", "rotating-blob", lambda s, n: v.rotating_blob(s, n, turns=0.1),
-                [16, 32], lambda n: f"{n}x{n}")
-    assert {"scheme", "case", "grid", "error", "observed_order", "mass_error",
-            "wall_time_s"} <= set(r[0])
-    assert np.isfinite(r[0]["observed_order"])
-    na = v._rows("liu-lax-wendroff", "closed-vessel-axisymmetric",
-                 lambda s, n: v.closed_vessel(s, n, "axisymmetric"), [8], str)
-    assert na[0]["note"].startswith("not applicable")
+def test_emptying_vessel_case_is_exact_for_finite_volume_schemes():
+    r = v.emptying_vessel(ads.DEFAULT_SCHEME, 6)
+    assert r["error"] < 1e-10 and r["mass_error"] < 1e-13
+
+
+def test_run_cases_rows_cover_every_scheme_and_case(monkeypatch):
+    small = {"steady-logistic": [6, 12], "gray-thornton-shocks": [6, 12],
+             "closed-vessel-planar": [12], "closed-vessel-axisymmetric": [6],
+             "rotating-blob": [12], "emptying-vessel": [4]}
+    monkeypatch.setattr(v, "GRIDS", {k: (g, g) for k, g in small.items()})
+    rows = v.run_cases(quick=True)
+    assert {(r["scheme"], r["case"]) for r in rows} == {
+        (s, c) for s in ads.SCHEMES for c in v.CASES}
+    assert all(set(r) == set(v.COLUMNS) for r in rows)
+    ok = [r for r in rows if not r["note"].startswith("not applicable")]
+    assert all(np.isfinite(r["error"]) and r["wall_time_s"] > 0 for r in ok)
+    na = [r for r in rows if r["note"].startswith("not applicable")]
+    assert {r["case"] for r in na} <= {"closed-vessel-axisymmetric", "emptying-vessel"}
+    assert all(r["scheme"].startswith("liu-lax-wendroff") for r in na)

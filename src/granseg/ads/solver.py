@@ -66,8 +66,14 @@ def as_flow(flow) -> io.FlowField:
     )
 
 
-def initial_state(initial_fines, flow: io.FlowField, active: np.ndarray) -> tuple[np.ndarray, str]:
-    """Initial fines concentration ``(ny, nx)`` (0 outside material) and its description."""
+def initial_state(initial_fines, flow: io.FlowField, active: np.ndarray,
+                  required: np.ndarray | None = None) -> tuple[np.ndarray, str]:
+    """Initial fines concentration ``(ny, nx)`` (0 outside material) and its description.
+
+    Values must be finite and in [0, 1] on the ``required`` cells (default ``active``: the
+    material at the start); elsewhere in ``active`` a missing (NaN) value counts as 0.
+    """
+    required = active if required is None else required
     shape = flow.shape
     if isinstance(initial_fines, (str, Path)):
         c = io.load_concentration(initial_fines, flow.x, flow.y)
@@ -82,15 +88,19 @@ def initial_state(initial_fines, flow: io.FlowField, active: np.ndarray) -> tupl
         what = "array"
         if c.shape != shape:
             raise ParameterError(f"initial_fines array has shape {c.shape}, expected {shape}")
-    vals = c[active]
+    vals = c[required]
     bad = ~np.isfinite(vals) | (vals < 0) | (vals > 1)
-    if np.any(bad):
-        i, j = (a[bad][0] for a in np.nonzero(active))
+    other = active & ~required & np.isfinite(c)
+    if np.any(bad) or np.any((c[other] < 0) | (c[other] > 1)):
+        mask = required if np.any(bad) else other
+        vals = c[mask]
+        bad = ~np.isfinite(vals) | (vals < 0) | (vals > 1)
+        i, j = (a[bad][0] for a in np.nonzero(mask))
         raise ParameterError(
             f"initial_fines ({what}) has value {float(c[i, j])!r} at y={flow.y[i]:.6g} m, "
             f"x={flow.x[j]:.6g} m inside the material; expected a number in [0, 1]"
         )
-    return np.where(active, c, 0.0), what
+    return np.where(active & np.isfinite(c), c, 0.0), what
 
 
 def _output_times(t_end, output_every, output_times):
@@ -237,9 +247,10 @@ class _Progress:
     @staticmethod
     def _print(info):
         eta = info["eta_s"]
+        eta = f"{eta:.0f} s" if np.isfinite(eta) else "?"
         print(
             f"ads: t = {info['t']:.5g} / {info['t_end']:.5g} s, {info['steps']} steps, "
-            f"ETA {eta:.0f} s" if np.isfinite(eta) else "ETA ?",
+            f"{info['elapsed_s']:.0f} s elapsed, ETA to t_end {eta}",
             file=sys.stderr, flush=True,
         )
 
@@ -315,7 +326,9 @@ def solve(
     active = problem.active
     active_full = np.zeros(full.shape, bool)
     active_full[sl] = active
-    c_full, init_what = initial_state(initial_fines, full, active_full)
+    start = np.zeros(full.shape, bool)
+    start[sl] = active & (flow.material_fraction[0] >= thr)
+    c_full, init_what = initial_state(initial_fines, full, active_full, start)
     c = np.ascontiguousarray(c_full[sl])
     stepper = sch.prepare(problem)
     limit = stepper.dt_limit

@@ -210,25 +210,72 @@ def _rows(scheme, case, fn, grids, label):
     return rows
 
 
+def emptying_vessel(scheme: str, n: int = 10) -> dict:
+    """A column of 4 x n cells (1 mm) in plug flow down at 1 mm/s, emptying through its bottom
+    row while the free surface falls (material fraction sampled every 0.5 s for 0.6 n s).
+
+    Exact: discharged mass fraction ``M/M_total = v0 t / (n h)``; with a uniform load c0 = 0.3 and
+    plug flow (no shear, D = 0) every discharged sample has fines fraction 0.3. ``error`` is the
+    larger deviation of the two; ``mass_error`` the relative change of in-vessel + discharged.
+    """
+    h, v0, nx = 1e-3, 1e-3, 4
+    x = (np.arange(nx) + 0.5) * h
+    y = (np.arange(n) + 0.5) * h
+    ts = np.arange(0.0, 0.6 * n + 1e-9, 0.5)
+    phi = np.clip((n * h - v0 * ts[:, None, None] - (y[None, :, None] - h / 2)) / h, 0, 1)
+    phi = phi * np.ones((1, 1, nx))
+    vy = np.where(phi > 0, -v0, 0.0)
+    outlet = np.zeros((n, nx))
+    outlet[0] = 1
+    from ..io import flow_dataset
+
+    flow = flow_dataset(x, y, np.zeros_like(vy), vy, phi, time=ts, outlet=outlet)
+    t0 = time.perf_counter()
+    ds = solve(flow, diffusivity=0.0, percolation_length=0.0, initial_fines=0.3,
+               t_end=float(ts[-1]), output_every=0.5, scheme=scheme)
+    wall = time.perf_counter() - t0
+    t = ds.time.values
+    e1 = np.max(np.abs(ds["discharged_mass_fraction"].values - v0 * t / (n * h)))
+    e2 = np.nanmax(np.abs(ds["discharged_fines_fraction"].values[1:] - 0.3))
+    cs = ds["concentration_small"].values
+    return {
+        "error": float(max(e1, e2)), "mass_error": _mass_error(ds), "wall_time_s": wall,
+        "min_c": float(np.nanmin(cs)), "max_c": float(np.nanmax(cs)),
+        "note": "max deviation of M/M_total and of the discharged fines fraction from exact",
+    }
+
+
+#: Grids per case: (quick, full).
+GRIDS = {
+    "steady-logistic": ([12, 24, 48], [16, 32, 64, 128]),
+    "gray-thornton-shocks": ([12, 24, 48], [16, 32, 64, 128]),
+    "closed-vessel-planar": ([48], [96]),
+    "closed-vessel-axisymmetric": ([24], [48]),
+    "rotating-blob": ([32, 64], [32, 64, 128]),
+    "emptying-vessel": ([10], [20]),
+}
+CASES = {
+    "steady-logistic": (steady_logistic, lambda n: f"{n}x2"),
+    "gray-thornton-shocks": (gray_thornton, lambda n: f"{n}x2"),
+    "closed-vessel-planar": (lambda s, n: closed_vessel(s, n, "planar"), lambda n: f"{n}x{n}"),
+    "closed-vessel-axisymmetric": (lambda s, n: closed_vessel(s, n, "axisymmetric"),
+                                   lambda n: f"{n}x{n}"),
+    "rotating-blob": (rotating_blob, lambda n: f"{n}x{n}"),
+    "emptying-vessel": (emptying_vessel, lambda n: f"{n}x4"),
+}
 COLUMNS = ("scheme", "case", "grid", "error", "observed_order", "mass_error", "wall_time_s",
            "min_c", "max_c", "note")
 
 
 def run_cases(quick: bool = False) -> list[dict]:
-    """All verification cases for every scheme in ``SCHEMES``; ``quick`` uses smaller grids."""
-    layer = [12, 24, 48] if quick else [16, 32, 64, 128]
-    blob = [32, 64] if quick else [32, 64, 128]
+    """All verification cases for every scheme in ``SCHEMES``; ``quick`` uses smaller grids.
+
+    Rows carry the keys of :data:`COLUMNS`. A case a scheme cannot run (the paper's scheme in
+    axisymmetric geometry or with an outlet) gives a row with NaN values and the reason in
+    ``note``.
+    """
     rows = []
     for name in _schemes.SCHEMES:
-        rows += _rows(name, "steady-logistic", steady_logistic, layer, lambda n: f"{n}x2")
-        rows += _rows(name, "gray-thornton-shocks", gray_thornton, layer, lambda n: f"{n}x2")
-        rows += _rows(name, "closed-vessel-planar",
-                      lambda s, n: closed_vessel(s, n, "planar"), [48 if quick else 96],
-                      lambda n: f"{n}x{n}")
-        rows += _rows(name, "closed-vessel-axisymmetric",
-                      lambda s, n: closed_vessel(s, n, "axisymmetric"), [24 if quick else 48],
-                      lambda n: f"{n}x{n}")
-        rows += _rows(name, "rotating-blob", rotating_blob, blob, lambda n: f"{n}x{n}")
-    for r in rows:
-        r.pop("front_error_cells", None) if "front_error_cells" not in COLUMNS else None
-    return rows
+        for case, (fn, label) in CASES.items():
+            rows += _rows(name, case, fn, GRIDS[case][0 if quick else 1], label)
+    return [{k: r.get(k) for k in COLUMNS} for r in rows]
