@@ -89,25 +89,17 @@ def fv_rhs(c, act, Fx, Kx, Fy, Ky, Wy, sink, periodic, order, lim, dq):
                 continue
             cb = c[b, j]
             ca = c[i, j]
-            has_bb = order == 2 and b >= 1 and act[b - 1, j]
-            has_aa = order == 2 and i + 1 < ny and act[i + 1, j]
-            if F > 0.0:
-                cf = cb
-                if has_bb:
-                    cf = cb + 0.5 * _limit(cb - c[b - 1, j], ca - cb, lim)
-            else:
-                cf = ca
-                if has_aa:
-                    cf = ca - 0.5 * _limit(c[i + 1, j] - ca, ca - cb, lim)
-            perc = 0.0
-            if W > 0.0:
-                caf = ca
-                cbf = cb
-                if has_aa:
-                    caf = ca - 0.5 * _limit(ca - cb, c[i + 1, j] - ca, lim)
-                if has_bb:
+            # face values of the cells below and above (the limiters are symmetric in their
+            # arguments, so the same values serve the advective and the percolation flux)
+            cbf = cb
+            caf = ca
+            if order == 2:
+                if (F > 0.0 or W > 0.0) and b >= 1 and act[b - 1, j]:
                     cbf = cb + 0.5 * _limit(cb - c[b - 1, j], ca - cb, lim)
-                perc = W * caf * (1.0 - cbf)
+                if (F < 0.0 or W > 0.0) and i + 1 < ny and act[i + 1, j]:
+                    caf = ca - 0.5 * _limit(ca - cb, c[i + 1, j] - ca, lim)
+            cf = cbf if F > 0.0 else caf
+            perc = W * caf * (1.0 - cbf) if W > 0.0 else 0.0
             flux = F * cf - K * (ca - cb) - perc
             dq[b, j] -= flux
             dq[i, j] += flux
@@ -204,7 +196,7 @@ def lw_step(c, interior, nux, nuy, mux, muy, A1, B1, sdt, dy, periodic, bi, bj, 
     ``muy = D dt/dy^2`` (eqs. 9-10), ``A1 = Delta_y |Delta_y v_x|`` (eq. 19),
     ``B1 = |Delta_y v_x|`` (eq. 18), ``sdt = S dt``. Interior nodes take eq. (6); boundary node
     ``(bi, bj)`` then copies interior node ``(si, sj)``; every material node is clipped to [0, 1].
-    The result goes to ``out``.
+    The result goes to ``out``; returns ``max |out - c|`` over material nodes.
     """
     ny, nx = c.shape
     for i in range(ny):
@@ -234,6 +226,7 @@ def lw_step(c, interior, nux, nuy, mux, muy, A1, B1, sdt, dy, periodic, bi, bj, 
             )
     for k in range(bi.size):
         out[bi[k], bj[k]] = out[si[k], sj[k]]
+    rate = 0.0
     for i in range(ny):
         for j in range(nx):
             if active[i, j]:
@@ -242,6 +235,10 @@ def lw_step(c, interior, nux, nuy, mux, muy, A1, B1, sdt, dy, periodic, bi, bj, 
                     out[i, j] = 0.0
                 elif v > 1.0:
                     out[i, j] = 1.0
+                d = abs(out[i, j] - c[i, j])
+                if not d <= rate:  # also catches NaN
+                    rate = d
+    return rate
 
 
 def empty_like(c):

@@ -12,7 +12,7 @@ import numpy as np
 
 def lw_step_numpy(c, interior, nux, nuy, mux, muy, A1, B1, sdt, dy, periodic, bi, bj, si, sj,
                   active, out):
-    """One step of eq. (6) on interior nodes, boundary copy, clipping to [0, 1]; into ``out``."""
+    """Eq. (6) on interior nodes, boundary copy, clipping to [0, 1], into ``out``; max change."""
     if periodic:
         p = np.pad(c, ((1, 1), (0, 0)), mode="edge")
         p = np.concatenate([p[:, -1:], p, p[:, :1]], axis=1)
@@ -38,3 +38,4 @@ def lw_step_numpy(c, interior, nux, nuy, mux, muy, A1, B1, sdt, dy, periodic, bi
     out[...] = np.where(interior, new, c)
     out[bi, bj] = out[si, sj]
     np.clip(out, 0.0, 1.0, out=out, where=active)
+    return float(np.max(np.abs(out[active] - c[active]), initial=0.0))

@@ -67,8 +67,9 @@ def as_flow(flow) -> io.FlowField:
 
 
 def initial_state(initial_fines, flow: io.FlowField, active: np.ndarray,
-                  required: np.ndarray | None = None) -> tuple[np.ndarray, str]:
-    """Initial fines concentration ``(ny, nx)`` (0 outside material) and its description.
+                  required: np.ndarray | None = None) -> tuple[np.ndarray, float | str]:
+    """Initial fines concentration ``(ny, nx)`` (0 outside material) and its description
+    (the number itself for a well-mixed load).
 
     Values must be finite and in [0, 1] on the ``required`` cells (default ``active``: the
     material at the start); elsewhere in ``active`` a missing (NaN) value counts as 0.
@@ -82,7 +83,7 @@ def initial_state(initial_fines, flow: io.FlowField, active: np.ndarray,
         c0 = _number("initial_fines", initial_fines, "1")
         if c0 > 1:
             raise ParameterError(f"initial_fines must lie in [0, 1], got {initial_fines!r}")
-        return np.where(active, c0, 0.0), repr(c0)
+        return np.where(active, c0, 0.0), c0
     else:
         c = np.asarray(initial_fines, float)
         what = "array"

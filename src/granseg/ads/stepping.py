@@ -227,16 +227,13 @@ class LWStepper:
         p, g = self.p, self.p.grid
         vx, vy = p.at(p.vx, t), p.at(p.vy, t)
         A1, B1 = p.at(self.A1, t), p.at(self.B1, t)
-        self.scheme.kernel(
+        change = self.scheme.kernel(
             c, self.interior, vx * (dt / g.dx), vy * (dt / g.dy), p.D * dt / g.dx**2,
             p.D * dt / g.dy**2, A1, B1, p.S * dt, g.dy, g.periodic_x, self.bi, self.bj,
             self.si, self.sj, p.active, self.out,
         )
-        act = p.active
-        d = np.abs(self.out[act] - c[act])
-        rate = float(d.max(initial=0.0)) / dt if np.all(np.isfinite(d)) else float("nan")
         c[...] = self.out
-        return rate
+        return change / dt if np.isfinite(change) else float("nan")
 
 
 _OFFSETS = [(di, dj) for di in (-1, 0, 1) for dj in (-1, 0, 1) if (di, dj) != (0, 0)]
