@@ -5,10 +5,11 @@ omega = 0.75 rad/s, on an N x N grid over the disk): for the default scheme, the
 compiled with numba and the paper's scheme in plain NumPy it measures wall time per step,
 material-cell updates per second and simulated seconds per wall second, then the wall time of a
 default-scheme run from a well-mixed load (c0 = 0.5, D = 16.1 mm^2/s, S = 0.29 mm) until
-``max |dc/dt| <= steady_tol``. Writes ``benchmarks/results/ads.csv`` (one row per measurement,
+``max |dc/dt|`` falls below each of the tolerances ``steady_tol`` (1e-2 then 1e-3 1/s by
+default; cumulative times). Writes ``benchmarks/results/ads.csv`` (one row per measurement,
 with machine, versions and git revision) and prints a table.
 
-Usage: ``python benchmarks/run.py [--n 500] [--steady-tol 1e-3] [--no-steady] [--quick]``
+Usage: ``python benchmarks/run.py [--n 500] [--steady-tol 1e-2 1e-3] [--no-steady] [--quick]``
 """
 
 from __future__ import annotations
@@ -73,7 +74,8 @@ def throughput(problem, name: str, seconds: float) -> dict:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=500, help="grid cells per direction over the disk")
-    ap.add_argument("--steady-tol", type=float, default=1e-3, help="steady criterion, 1/s")
+    ap.add_argument("--steady-tol", type=float, nargs="+", default=[1e-2, 1e-3],
+                    help="steady criteria max|dc/dt| (1/s), reached one after the other")
     ap.add_argument("--t-max", type=float, default=400.0, help="cap on simulated time, s")
     ap.add_argument("--seconds", type=float, default=4.0, help="timing window per scheme, s")
     ap.add_argument("--no-steady", action="store_true", help="skip the steady-state run")
@@ -99,21 +101,29 @@ def main(argv=None) -> int:
         r["speedup_vs_numpy_paper_per_step"] = ref["ms_per_step"] / r["ms_per_step"]
         r["speedup_vs_numpy_paper_per_sim_s"] = r["sim_s_per_wall_s"] / ref["sim_s_per_wall_s"]
     if not args.no_steady:
-        t0, p0 = time.perf_counter(), time.process_time()
-        ds = ads.solve(flow, diffusivity=D, percolation_length=S, initial_fines=C0,
-                       t_end=args.t_max, steady_tol=args.steady_tol, progress=True)
-        wall = time.perf_counter() - t0
-        cpu = time.process_time() - p0
-        a = ds.attrs
-        rows.append({
-            "case": "drum-steady", "scheme": a["scheme"], "grid": f"{args.n}x{args.n}",
-            "steps": a["steps"], "dt_s": a["dt_s"], "material_cells": a["material_cells"],
-            "wall_s": wall, "cpu_s": cpu, "cpu_share": cpu / wall,
-            "steady_time_s": a["steady_time_s"], "steady_tol_per_s": args.steady_tol,
-            "t_reached_s": a["t_reached_s"],
-            "fines_relative_change": a["fines_relative_change"],
-            "sim_s_per_wall_s": a["t_reached_s"] / wall,
-        })
+        # one run from the well-mixed load, continued through tightening tolerances: the wall
+        # time to each tolerance is cumulative
+        c, t_done, wall, cpu, steps = C0, 0.0, 0.0, 0.0, 0
+        for tol in sorted(args.steady_tol, reverse=True):
+            t0, p0 = time.perf_counter(), time.process_time()
+            ds = ads.solve(flow, diffusivity=D, percolation_length=S, initial_fines=c,
+                           t_end=args.t_max - t_done, steady_tol=tol, progress=True)
+            wall += time.perf_counter() - t0
+            cpu += time.process_time() - p0
+            a = ds.attrs
+            t_done += a["t_reached_s"]
+            steps += a["steps"]
+            c = ds["concentration_small"].values[-1]
+            rows.append({
+                "case": "drum-steady", "scheme": a["scheme"], "grid": f"{args.n}x{args.n}",
+                "steps": steps, "dt_s": a["dt_s"], "material_cells": a["material_cells"],
+                "wall_s": wall, "cpu_s": cpu, "cpu_share": cpu / wall,
+                "steady_tol_per_s": tol, "reached": a["steady_time_s"] != "not reached",
+                "t_reached_s": t_done, "fines_relative_change": a["fines_relative_change"],
+                "sim_s_per_wall_s": t_done / wall,
+            })
+            if a["steady_time_s"] == "not reached":
+                break
     for r in rows:
         r.update(setup_s=setup, divergence_before_projection_rel_l1=diag[
             "flow_divergence_before_projection_rel_l1"], **info)
@@ -138,10 +148,11 @@ def main(argv=None) -> int:
                   f"{r['speedup_vs_numpy_paper_per_sim_s']:>15.1f}")
     for r in rows:
         if r["case"] == "drum-steady":
-            print(f"drum steady state ({r['scheme']}, max|dc/dt| <= {r['steady_tol_per_s']:g} 1/s):"
-                  f" steady at t = {r['steady_time_s']} s after {r['steps']} steps, wall "
-                  f"{r['wall_s']:.1f} s (CPU {r['cpu_s']:.1f} s, {100 * r['cpu_share']:.0f} % of a "
-                  "core: the machine is shared)")
+            state = "steady" if r["reached"] else "NOT steady"
+            print(f"drum ({r['scheme']}) max|dc/dt| <= {r['steady_tol_per_s']:g} 1/s: {state} at "
+                  f"t = {r['t_reached_s']:.4g} s after {r['steps']} steps, "
+                  f"wall {r['wall_s']:.1f} s (CPU {r['cpu_s']:.1f} s, "
+                  f"{100 * r['cpu_share']:.0f} % of a core)")
     print(f"written {out}")
     return 0
 
