@@ -1,22 +1,28 @@
 """The rotating-drum scene: steady plane granular flow with a computed free surface.
 
 Physics. A drum of radius ``R`` filled to ``fill_fraction`` rotates counter-clockwise at ``omega``
-about its axis; gravity is ``-g e_y``. In the lab frame the flow is steady: the bed is lifted by the
-wall and flows down a thin surface layer. Unknowns are velocity and pressure of an incompressible
-regularised viscoplastic continuum (:mod:`granseg.fem.rheology`: Drucker–Prager matched to the
-Mohr–Coulomb angle, or μ(I)) with inertia, solved with Taylor–Hood P2/P1 elements and Newton's
-method (:mod:`granseg.fem.forms`). The drum wall has no penetration and regularised Coulomb friction
-``mu_w`` against the rotating wall, with the solved pressure as the normal stress. The free surface
-is traction-free and **computed**: it must be a streamline of the steady flow (kinematic condition
-``u . n = 0``). It is found by pseudo-time stepping of the surface polyline with its normal
-velocity, ``dX/dtau = (u . n) n``, remeshing (gmsh) and warm-starting Newton after each move, with
-the contact points sliding on the wall and a uniform normal shift restoring the material area after
-each step. Steady state is declared when ``max |u . n| / max |u|`` on the surface falls below
-``kinematic_tol``.
+about its axis; gravity is ``-g e_y``. In the lab frame the flow is steady: the bed is lifted by
+the wall and flows down a thin surface layer. Unknowns are velocity and pressure of an
+incompressible regularised viscoplastic continuum (:mod:`granseg.fem.rheology`: Drucker–Prager
+matched to the Mohr–Coulomb angle, or μ(I)) with inertia, solved with Taylor–Hood P2/P1 elements
+and Newton's method (:mod:`granseg.fem.forms`), after continuation in the regularisation rate
+lambda and in the viscosity floor eta_min. The drum wall has no penetration and regularised Coulomb
+friction ``mu_w`` against the rotating wall. The pressure that sets the yield stress and the wall's
+normal stress is, by default, the lithostatic estimate ``rho g cos(theta) d`` (d the distance below
+the current computed surface, theta its chord angle; exact for a uniform inclined layer): with the
+solved pressure in the yield stress Newton's method did not converge on this problem
+(``yield_pressure="solved"`` keeps that option). The momentum balance uses the solved pressure. The
+free surface is traction-free and **computed**: it must be a streamline of the steady flow
+(kinematic condition ``u . n = 0``). It is found by quasi-steady pseudo-time steps of the surface
+polyline with its normal velocity, ``dX/dtau = (u . n) n``, a steady Newton solve after each step
+on the moved mesh (harmonic mesh motion with the wall vertices sliding on the circle; gmsh
+remeshing if an element would invert), with the contact points sliding on the wall and a uniform
+normal shift restoring the material area after each step. Steady state is declared when ``max |u .
+n| / max |u|`` on the surface falls below ``kinematic_tol``.
 
-Elastic constants and dilation. E, nu and the dilation angle of the paper's Mohr–Coulomb model do not
-enter: the flow is isochoric and rigid-plastic. Elastic strains are ``p / E ~ 1e3 / 3.65e6 ~ 3e-4``;
-in steady flow the elastic strain rate is the material derivative ``(u . grad) sigma / E ~
+Elastic constants and dilation. E, nu and the dilation angle of the paper's Mohr–Coulomb model do
+not enter: the flow is isochoric and rigid-plastic. Elastic strains are ``p / E ~ 1e3 / 3.65e6 ~
+3e-4``; in steady flow the elastic strain rate is the material derivative ``(u . grad) sigma / E ~
 0.4 * (1e3 / 0.075) / 3.65e6 ~ 1.5e-3 s-1`` in the layer and ``omega p / E ~ 2e-4 s-1`` in the bed,
 against plastic shear rates ``~ 20 s-1`` in the flowing layer: a relative effect below 1e-4 on the
 layer kinematics (and below the creep rate ``lambda`` of the regularisation in the bed). A 0.1 deg
@@ -29,7 +35,8 @@ Definitions of the reported figures:
   kinematics); maximum over stations along the surface. ``delta_centre_m`` is its value at the
   surface midpoint.
 - ``repose_angle_deg``: dynamic angle of repose, the slope of a least-squares line through the
-  surface points in the central half of the surface (``|s| < L / 2``); the chord angle is also given.
+  surface points in the central half of the surface (``|s| < L / 2``); the chord angle is also
+  given.
 - ``kinematic_residual``: ``max |u . n| / max |u|`` over the surface vertices, the contact points
   excluded (the contact lines are velocity singularities of a rotating wall).
 
@@ -113,6 +120,9 @@ class DrumParameters:
         Limit of surface updates; reaching it without steady state raises ConvergenceError.
     newton_tol, newton_max_iter : float, int
         Newton tolerance (scaled residual) and iteration limit per solve.
+    warm_start_size : float or None
+        If coarser than ``size_surface``: first solve on that element size and start from its
+        steady surface (the wall time includes the coarse run).
     inertia : bool
         Include rho (u . grad) u.
     yield_pressure : str
@@ -133,9 +143,9 @@ class DrumParameters:
     matching: str = "plane_strain"
     particle_diameter: float = 1e-3
     particle_density: float = 2500.0
-    regularisation: float = 0.01
+    regularisation: float = 0.03
     regularisation_start: float = 10.0
-    viscosity_min: float = 1e-2
+    viscosity_min: float = 0.1
     viscosity_min_start: float = 1.0
     pressure_smoothing: float = 5.0
     size_surface: float = 0.003
@@ -146,13 +156,14 @@ class DrumParameters:
     wall_penalty: float = 1e7
     initial_angle: float = 25.0
     kinematic_tol: float = 0.01
-    cfl: float = 1.0
+    cfl: float = 0.5
     dt_max: float = 0.02
     min_steps: int = 5
     max_surface_steps: int = 400
     newton_tol: float = 1e-8
-    newton_max_iter: int = 40
+    newton_max_iter: int = 60
     line_search: int = 8
+    warm_start_size: float | None = 0.006
     inertia: bool = True
     yield_pressure: str = "lithostatic"
 
@@ -163,7 +174,8 @@ class DrumParameters:
             if not (np.isfinite(v) and v > 0):
                 raise ParameterError(f"{k} must be > 0, got {v!r}")
         if not 0.05 <= self.fill_fraction <= 0.95:
-            raise ParameterError(f"fill_fraction must be in [0.05, 0.95], got {self.fill_fraction!r}")
+            raise ParameterError(
+                f"fill_fraction must be in [0.05, 0.95], got {self.fill_fraction!r}")
         if not self.wall_friction >= 0:
             raise ParameterError(f"wall_friction must be >= 0, got {self.wall_friction!r}")
         if self.yield_pressure not in ("lithostatic", "solved"):
@@ -525,6 +537,12 @@ def solve_drum(params: DrumParameters = DrumParameters(), verbose: bool = False)
     t0 = time.perf_counter()
     R = params.radius
     surface = initial_surface(params)
+    coarse = None
+    if params.warm_start_size is not None and params.warm_start_size > params.size_surface:
+        coarse = solve_drum(replace(params, size_surface=params.warm_start_size,
+                                    warm_start_size=None), verbose=verbose)
+        surface = _restore_area(_redistribute(coarse.surface, surface.shape[0], R),
+                                params.fill_fraction * np.pi * R**2, R)
     area_target = params.fill_fraction * np.pi * R**2
     npts = surface.shape[0]
     u_scale = params.omega * R
@@ -618,6 +636,11 @@ def solve_drum(params: DrumParameters = DrumParameters(), verbose: bool = False)
         steps += 1
         history["dt_s"].append(dt)
     history["remeshes"] = remeshes
+    if coarse is not None:
+        history["warm_start"] = {"size_surface": params.warm_start_size,
+                                 "elements": coarse.drum.elements,
+                                 "surface_steps": coarse.history["surface_steps"],
+                                 "wall_time_s": coarse.wall_time_s}
     history["kinematic_residual_final"] = kinematic_residual(drum, problem, u)
     history["surface_steps"] = steps
     history["simulated_time_s"] = t
@@ -733,7 +756,8 @@ def figure4_data(sol: DrumSolution, n_stations: int = 41, delta0_reference: floa
     return {
         "x_m": prof["x"].tolist(),
         "u_s_fem_m_s": prof["u_s"].tolist(),
-        "u_s_lens_fem_delta0_m_s": lens_surface_velocity(prof["x"], d0, L, sol.params.omega).tolist(),
+        "u_s_lens_fem_delta0_m_s": lens_surface_velocity(prof["x"], d0, L,
+                                                         sol.params.omega).tolist(),
         "u_s_lens_reference_m_s": lens_surface_velocity(prof["x"], delta0_reference, L,
                                                          sol.params.omega).tolist(),
         "delta0_fem_m": d0,
@@ -848,3 +872,33 @@ def write_mesh_study(study: dict, path) -> Path:
         lines.append(f"{r['size_surface_m']:.6g},{r['elements']},{r['wall_time_s']:.3f},"
                      f"{r['delta0_m']:.6g},{d}")
     return gio.write_text("\n".join(lines) + "\n", path)
+
+
+def params_from_config(scene: dict, **overrides) -> DrumParameters:
+    """Drum parameters from the ``scenes.drum`` block of the pipeline config (SI units).
+
+    Reads ``geometry.radius``, ``geometry.fill_fraction``, ``rotation_rate``, ``gravity``,
+    ``material.{density, friction_angle, cohesion, wall_friction}`` and, if present,
+    ``flow.fem.regularisation``; keyword ``overrides`` set any :class:`DrumParameters` field.
+    E, nu and the dilation angle are accepted in the config but do not enter (see module notes).
+    """
+    g = scene.get("geometry", {})
+    m = scene.get("material", {})
+    fem = scene.get("flow", {}).get("fem", {}) or {}
+    kw = {}
+    for key, src in (("radius", g.get("radius")), ("fill_fraction", g.get("fill_fraction")),
+                     ("omega", scene.get("rotation_rate")), ("gravity", scene.get("gravity")),
+                     ("density", m.get("density")), ("friction_angle", m.get("friction_angle")),
+                     ("cohesion", m.get("cohesion")), ("wall_friction", m.get("wall_friction")),
+                     ("regularisation", fem.get("regularisation"))):
+        if src is not None:
+            kw[key] = float(src)
+    kw.update(overrides)
+    return DrumParameters(**kw)
+
+
+def run(params: DrumParameters, fields_path, native_path, summary_path,
+        grid_spacing: float = 0.625e-3, verbose: bool = False) -> dict:
+    """Solve the drum flow and write ``fields.nc``, the native ``.vtu`` and ``summary.json``."""
+    sol = solve_drum(params, verbose=verbose)
+    return write_outputs(sol, fields_path, native_path, summary_path, grid_spacing=grid_spacing)

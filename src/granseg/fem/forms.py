@@ -19,7 +19,8 @@ pressure O(h^2) for smooth solutions). Weak form for test ``(v, q)``:
 
 .. math::
 
-    R_u = \\int 2\\eta D(u):D(v) - p \\nabla\\cdot v + \\rho (\\nabla u\\, u)\\cdot v - \\rho g\\cdot v
+    R_u = \\int 2\\eta D(u):D(v) - p \\nabla\\cdot v + \\rho (\\nabla u\\, u)\\cdot v
+    - \\rho g\\cdot v
     + \\int_{wall} \\kappa (u\\cdot n)(v\\cdot n) + T(s, p)(v\\cdot t), \\quad
     R_p = -\\int q \\nabla\\cdot u .
 
@@ -218,13 +219,13 @@ class PlanarFlow:
         Du = sym_grad(uu)
         g2 = 2.0 * ddot(Du, Du)
         if self.yield_pressure is None:
-            eta, eg2, ep = self.rheology.viscosity(g2, pp.value)
+            eta, eg2, ep = self.rheology.viscosity(g2, np.asarray(pp))
         else:
             if not hasattr(self, "_py"):
-                self._py = self.yield_pressure(self.ubasis.global_coordinates().value)
+                self._py = self.yield_pressure(np.asarray(self.ubasis.global_coordinates()))
             eta, eg2, ep = self.rheology.viscosity(g2, self._py)
             ep = np.zeros_like(ep)
-        return {"uu": uu, "Du": Du, "p": pp.value, "g2": g2, "eta": eta, "eg2": eg2, "ep": ep}
+        return {"uu": uu, "Du": Du, "p": np.asarray(pp), "g2": g2, "eta": eta, "eg2": eg2, "ep": ep}
 
     def residual_and_jacobian(self, u, p, jacobian=True):
         """Residual vector ``R`` (momentum then continuity) and Newton Jacobian ``J``."""
@@ -235,7 +236,7 @@ class PlanarFlow:
         def r_u(v, w):
             out = 2.0 * w.eta * ddot(w.Du, sym_grad(v)) - w.p * div(v)
             if inertia:
-                out = out + rho * dot(_ugrad_u(w.uu.grad, w.uu.value), v)
+                out = out + rho * dot(_ugrad_u(w.uu.grad, np.asarray(w.uu)), v)
             return out
 
         ru = asm(r_u, self.ubasis, uu=f["uu"], Du=f["Du"], p=f["p"], eta=f["eta"]) - self.F
@@ -253,8 +254,8 @@ class PlanarFlow:
                 Ddu = sym_grad(du)
                 out = 2.0 * w.eta * ddot(Ddu, Dv) + 8.0 * w.eg2 * ddot(w.Du, Ddu) * ddot(w.Du, Dv)
                 if inertia:
-                    out = out + rho * dot(_ugrad_u(w.uu.grad, du.value)
-                                          + _ugrad_u(du.grad, w.uu.value), v)
+                    out = out + rho * dot(_ugrad_u(w.uu.grad, np.asarray(du))
+                                          + _ugrad_u(du.grad, np.asarray(w.uu)), v)
                 return out
 
             @BilinearForm
@@ -281,16 +282,16 @@ class PlanarFlow:
         from .rheology import coulomb_wall
 
         uu = fu.interpolate(u)
-        x = fu.global_coordinates().value
+        x = np.asarray(fu.global_coordinates())
         n = wall.normal(x)
         t = np.array([-n[1], n[0]])
         uw = wall.velocity(x)
-        slip = dot(uu.value - uw, t)
+        slip = dot(np.asarray(uu) - uw, t)
         if wall.normal_stress is None and self.yield_pressure is not None:
             pn = self.yield_pressure(x)
             from_p = False
         elif wall.normal_stress is None:
-            pn = fp.interpolate(p).value
+            pn = np.asarray(fp.interpolate(p))
             from_p = True
         else:
             pn = np.full_like(slip, float(wall.normal_stress))
@@ -301,7 +302,7 @@ class PlanarFlow:
         else:
             T, Ts, Tp = coulomb_wall(slip, pn, wall.friction, wall.slip_regularisation,
                                       wall.pressure_smoothing)
-        un = dot(uu.value - uw, n)
+        un = dot(np.asarray(uu) - uw, n)
 
         @LinearForm
         def r(v, w):
@@ -373,15 +374,18 @@ class PlanarFlow:
                 raise ConvergenceError(f"Newton step not finite at iteration {it}; "
                                        f"residuals {_fmt(hist)}", )
             step = 1.0
+            best = None
             for _ in range(line_search + 1):
-                un = u + step * dx[: self.nu]
-                pn = p + step * dx[self.nu:]
-                Rn, _ = self.residual_and_jacobian(un, pn, jacobian=False)
-                rn = self._norm(Rn, u_scale)
-                if rn < res or step < 2.0 ** -line_search:
+                rn = self._norm(self.residual_and_jacobian(
+                    u + step * dx[: self.nu], p + step * dx[self.nu:], jacobian=False)[0],
+                    u_scale)
+                if best is None or rn < best[0]:
+                    best = (rn, step)
+                if rn < res:
                     break
                 step *= 0.5
-            u, p = un, pn
+            step = best[1]  # no decrease found: the least bad trial step
+            u, p = u + step * dx[: self.nu], p + step * dx[self.nu:]
             R, J = self.residual_and_jacobian(u, p)
             res = self._norm(R, u_scale)
             hist.append(res)

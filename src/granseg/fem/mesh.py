@@ -5,8 +5,8 @@ surface given as a polyline of points from the left contact point to the right o
 circle. The surface polyline is kept exactly (one mesh edge per segment), so the mesh's surface
 vertices are the surface control points, in order. Element size is ``size_surface`` (m) within
 ``refine_depth`` of the surface (the flowing layer) and grows to ``size_wall`` in the bed.
-Boundaries: ``wall`` (the circle) and ``free_surface``. Linear triangles are returned as a scikit-fem
-``MeshTri``; the flow solver raises them to P2/P1.
+Boundaries: ``wall`` (the circle) and ``free_surface``. Linear triangles are returned as a
+scikit-fem ``MeshTri``; the flow solver raises them to P2/P1.
 """
 
 from __future__ import annotations
