@@ -195,16 +195,21 @@ def _volume_change(problem: Problem, flow: io.FlowField, phi: np.ndarray) -> flo
     outlet = problem.outlet if problem.outlet is not None else np.zeros(grid.shape, bool)
     cache = {}
 
+    fluxes = {}
+
     def projector(mask):
         key = mask.tobytes()
         if key not in cache:
             ox, oy = grid.open_faces(mask)
-            cache[key] = (Projector(grid, mask, ox, oy), ox, oy)
+            cache[key] = (Projector(grid, mask, ox, oy), ox, oy, key)
         return cache[key]
 
-    def projected(k, proj, ox, oy):
-        Fx, Fy = grid.face_fluxes(flow.velocity_x[k], flow.velocity_y[k], ox, oy)
-        return proj.project(Fx, Fy)
+    def projected(k, proj, ox, oy, key):
+        # one projection (and one copy in memory) per sample and distinct material mask
+        if (k, key) not in fluxes:
+            Fx, Fy = grid.face_fluxes(flow.velocity_x[k], flow.velocity_y[k], ox, oy)
+            fluxes[(k, key)] = proj.project(Fx, Fy)
+        return fluxes[(k, key)]
 
     parts = {}
     lost, total = 0.0, float(m_file[0].sum())
@@ -213,9 +218,9 @@ def _volume_change(problem: Problem, flow: io.FlowField, phi: np.ndarray) -> flo
         mask = act & ((m_file[ka] > 0) | (m_file[kb] > 0))
         if not mask.any():
             mask = act
-        proj, ox, oy = projector(mask)
-        fa = projected(ka, proj, ox, oy)
-        fb = fa if kb == ka else projected(kb, proj, ox, oy)
+        proj, ox, oy, key = projector(mask)
+        fa = projected(ka, proj, ox, oy, key)
+        fb = projected(kb, proj, ox, oy, key)
         sink = np.zeros(grid.shape)
         g = (np.zeros_like(fa[0]), np.zeros_like(fa[1]))
         if 0 <= k < nt - 1:
