@@ -69,6 +69,14 @@ def test_bad_config_stops_the_workflow_naming_the_value(workdir):
     assert "1.5 is greater than the maximum of 1" in proc.stdout + proc.stderr
 
 
+def test_missing_reference_file_stops_the_workflow(workdir):
+    cfg = write_config(workdir, "ref.yaml", {"scenes": {"drum": {"reference": {
+        "dem_centreline": "config/reference/dem.csv"}}}})
+    proc = snakemake(workdir, "-n", f"--configfile={cfg}", check=False)
+    assert proc.returncode != 0
+    assert "reference data file 'config/reference/dem.csv' does not exist" in proc.stdout
+
+
 MICRO = {
     "scenes": {"drum": {
         "ads": {"nx": 16, "ny": 16, "t_end": 0.5},
@@ -116,6 +124,18 @@ def test_editing_S_sweep_reruns_only_segregation_and_figures(workdir):
     assert planned(workdir, *TARGETS, "--configfile", d_edit) == {
         "generate_flow_field": 1, "solve_segregation": 2, "plot_figure_06": 1,
         "plot_figure_07": 1}
+
+    # A reference CSV, once configured, is an input of Fig. 6 only, and is recorded with it.
+    ref = workdir / "config" / "reference" / "dem.csv"
+    ref.parent.mkdir()
+    ref.write_text("# source: synthetic test file\ndelta_over_R0,c_small\n-0.5,0.5\n")
+    edited = yaml.safe_load(yaml.safe_dump(MICRO))
+    edited["scenes"]["drum"]["reference"] = {"dem_centreline": "config/reference/dem.csv"}
+    r_edit = write_config(workdir, "r_edit.yaml", edited)
+    assert planned(workdir, *TARGETS, "--configfile", r_edit) == {"plot_figure_06": 1}
+    snakemake(workdir, "-c1", TARGETS[0], "--configfile", r_edit)
+    record = yaml.safe_load((workdir / "results/figures/fig06.yaml").read_text())
+    assert "config/reference/dem.csv" in record["inputs"]
 
     # The records beside the results carry the parameters they were made with.
     record = yaml.safe_load((workdir / "results/drum/segregation/D16.1_S0.58/concentration.yaml")

@@ -55,8 +55,12 @@ def concentration(runs):
 
 
 def reference_file(path):
-    """``[path]`` when a reference data file is configured and present, else ``[]``."""
-    return [path] if path and Path(path).is_file() else []
+    """``[path]`` when a reference data file is configured, ``[]`` when none is (null)."""
+    if not path:
+        return []
+    if not Path(path).is_file():
+        raise ValueError(f"config: reference data file {path!r} does not exist")
+    return [path]
 
 
 def figure(name):
