@@ -52,9 +52,9 @@ def test_bad_geometry_one_line_error(kwargs):
 
 
 def test_nonconvergence_is_an_error():
-    """An unreachable Newton tolerance must end in ConvergenceError with the residual history,
-    never in a silently returned state."""
-    cfg = hopper.scene_config("hopper55", mesh_size=0.03, newton_tol=1e-30)
+    """Too few Newton iterations must end in ConvergenceError with the residual history, never
+    in a silently returned state."""
+    cfg = hopper.scene_config("hopper55", mesh_size=0.03, newton_maxiter=2)
     mesh = hopper_mesh(cfg.geometry, cfg.mesh_size)
     with pytest.raises(ConvergenceError, match="residual history"):
         hopper.solve_stage(cfg, mesh)

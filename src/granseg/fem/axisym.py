@@ -176,6 +176,12 @@ def friction_res(v, w):
     return w["tau"] * vt * w.x[0]
 
 
+@BilinearForm
+def _mass_r(u, v, w):
+    """ρ ∫ u·v r (pseudo-time mass matrix)."""
+    return w["rho"] * (u[0] * v[0] + u[1] * v[1]) * w.x[0]
+
+
 @LinearForm
 def facet_flux(q, w):
     """∫ u⁰·n q r ds (volumetric flux per radian, weighted by the test function)."""
@@ -195,6 +201,8 @@ class NewtonReport:
     residuals: list[float] = field(default_factory=list)
     steps: list[float] = field(default_factory=list)
     state: np.ndarray | None = None  # the last iterate (kept for diagnosis after a failure)
+    criterion: str = "residual"  # which criterion ended the iteration
+    last_update: float = float("nan")  # relative size of the last rejected Newton correction
 
     @property
     def iterations(self) -> int:
@@ -445,8 +453,15 @@ class AxisymFlow:
         return R, J
 
     # -- Newton ----------------------------------------------------------------------------
-    def solve(self, x0=None, *, tol=1e-8, maxiter=40, min_step=1e-4, report=None):
-        """Newton's method with a backtracking line search.
+    def solve(self, x0=None, *, tol=1e-8, maxiter=40, min_step=1e-4, report=None,
+              pseudo_time=1e-2, step_tol=1e-6, loose_tol=1e-3):
+        """Newton's method with a backtracking line search, falling back on pseudo-transient
+        continuation.
+
+        When the line search stalls, the iteration continues with implicit pseudo-time steps
+        (J + M/Δτ) δ = −R, M the r-weighted velocity mass matrix times ρ, starting from
+        Δτ = ``pseudo_time`` (s) and growing Δτ with the residual decrease (switched evolution
+        relaxation), which tends to Newton's method as Δτ → ∞. Both count toward ``maxiter``.
 
         Parameters
         ----------
@@ -456,9 +471,17 @@ class AxisymFlow:
             Stop when the reduced residual norm falls below ``tol`` times the norm of the
             gravity/body-force load (or 1 if there is none).
         maxiter : int
-            Maximum number of Newton iterations.
+            Maximum number of iterations.
         min_step : float
-            Smallest line-search step before giving up.
+            Smallest line-search step before switching to pseudo-time stepping.
+        pseudo_time : float or None
+            Initial pseudo-time step Δτ (s); ``None`` disables the fallback.
+        step_tol, loose_tol : float
+            Increment criterion: when the line search stalls with the residual below
+            ``loose_tol`` and the full Newton correction changes no velocity by more than
+            ``step_tol`` times the largest speed, the iterate is accepted and
+            ``report.criterion`` is set to ``"increment"`` (localised shear bands at the
+            mesh scale can stall the residual norm while the solution no longer moves).
 
         Returns
         -------
@@ -478,28 +501,59 @@ class AxisymFlow:
                     1e-300)
         res = np.linalg.norm(T.T @ Rf) / scale
         rep.residuals.append(float(res))
-        for _ in range(maxiter):
+        dtau = None  # None: Newton with line search; a number: pseudo-time step (s)
+        mass = None
+        it = 0
+        while it < maxiter:
             if res < tol:
+                rep.criterion = "residual"
                 return x, rep
-            Jr = (T.T @ J @ T).tocsr()
-            dx = T @ solve_sparse(Jr, -(T.T @ Rf))
-            step = 1.0
-            while True:
-                xn = x + step * dx
+            it += 1
+            if dtau is None:
+                Jr = (T.T @ J @ T).tocsr()
+                dx = T @ solve_sparse(Jr, -(T.T @ Rf))
+                step = 1.0
+                while True:
+                    xn = x + step * dx
+                    Rn, _ = self.residual(xn, want_jacobian=False)
+                    rn = np.linalg.norm(T.T @ Rn) / scale
+                    if np.isfinite(rn) and rn < (1.0 - 1e-4 * step) * res:
+                        break
+                    step *= 0.5
+                    if step < min_step:
+                        break
+                if step < min_step:
+                    rep.steps.append(step)
+                    du = np.max(np.abs(dx[: self.nu]))
+                    umax = max(np.max(np.abs(x[: self.nu])), 1e-300)
+                    rep.last_update = float(du / umax)
+                    if res < loose_tol and du < step_tol * umax:
+                        # the residual cannot be reduced further along the Newton direction,
+                        # but that correction no longer changes the velocity: converged in the
+                        # increment norm (recorded in the report)
+                        rep.criterion = "increment"
+                        return x, rep
+                    if pseudo_time is None:
+                        raise ConvergenceError(
+                            f"Newton line search failed at residual {res:.3e}; residual "
+                            f"history {_fmt(rep.residuals)}"
+                        )
+                    dtau = float(pseudo_time)
+                    mass = asm(_mass_r, self.ub, rho=self.rho)
+                    mass = sp.block_diag([mass, sp.csr_matrix((self.np_, self.np_))]).tocsr()
+                    continue
+                rep.steps.append(step)
+            else:
+                Jr = (T.T @ (J + mass / dtau) @ T).tocsr()
+                xn = x + T @ solve_sparse(Jr, -(T.T @ Rf))
                 Rn, _ = self.residual(xn, want_jacobian=False)
                 rn = np.linalg.norm(T.T @ Rn) / scale
-                if np.isfinite(rn) and rn < (1.0 - 1e-4 * step) * res:
-                    break
-                step *= 0.5
-                if step < min_step:
-                    break
-            if step < min_step:
-                rep.steps.append(step)
-                raise ConvergenceError(
-                    f"Newton line search failed at residual {res:.3e}; residual history "
-                    f"{_fmt(rep.residuals)}"
-                )
-            rep.steps.append(step)
+                if not (np.isfinite(rn) and rn < res):
+                    dtau *= 0.25
+                    rep.steps.append(-dtau)
+                    continue
+                dtau *= float(np.clip(res / rn, 0.5, 5.0))
+                rep.steps.append(dtau)
             x = xn
             rep.state = x
             Rf, J = self.residual(x)
@@ -526,13 +580,20 @@ class AxisymFlow:
 
 def solve_sparse(A, b):
     """Direct sparse solve: PARDISO (pypardiso) if importable, else SuperLU on CSC."""
+    import os
+
+    import scipy.sparse.linalg as spla
+
+    if os.environ.get("GRANSEG_SUPERLU"):
+        return spla.spsolve(A.tocsc(), b)
     try:
         import pypardiso
     except ImportError:  # pragma: no cover - pypardiso is part of the locked environment
-        import scipy.sparse.linalg as spla
-
         return spla.spsolve(A.tocsc(), b)
-    return pypardiso.spsolve(A.tocsr(), b)
+    x = pypardiso.spsolve(A.tocsr(), b)
+    if os.environ.get("GRANSEG_LINCHECK"):
+        print("linear residual", np.linalg.norm(A @ x - b) / np.linalg.norm(b))
+    return x
 
 
 def _fmt(history) -> str:

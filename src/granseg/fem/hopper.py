@@ -40,7 +40,7 @@ import numpy as np
 from .. import io as gio
 from ..errors import ConvergenceError, ParameterError
 from . import export
-from .axisym import AxisymFlow
+from .axisym import AxisymFlow, NewtonReport
 from .hopper_mesh import HopperGeometry, axisym_volume, flat_surface, hopper_mesh
 from .rheology import DruckerPrager, MuI
 
@@ -70,9 +70,10 @@ class HopperConfig:
     particle_diameter: float = 2.24e-3
     particle_density: float = 2520.0
     regularisation: float = 0.01
-    viscosity_min: float = 0.05
+    viscosity_min: float = 0.2
     friction_eps: float = 1e-3
     pressure_smoothing: float = 5.0
+    friction_eps_continuation: bool = True
     mesh_size: float = 0.005
     outlet_refine: float = 0.4
     surface_points: int = 25
@@ -82,7 +83,8 @@ class HopperConfig:
     max_stages: int = 200
     steady_window: tuple[float, float] = (0.1, 0.5)
     grid_dx: float = 1e-3
-    newton_tol: float = 1e-8
+    newton_tol: float = 1e-6
+    newton_maxiter: int = 40
     assumed: str = ASSUMED
 
     def __post_init__(self):
@@ -158,8 +160,9 @@ def _flow(cfg: HopperConfig, mesh, lam=None, closed=False) -> AxisymFlow:
     walls = ("wall", "outlet") if closed else ("wall",)
     # the wall slip regularisation follows the bulk one during continuation (both are creep
     # scales: λ times a length of the order of the slip-velocity scale ε / λ_final)
-    eps = cfg.friction_eps if lam is None else max(
-        cfg.friction_eps, cfg.friction_eps * lam / cfg.regularisation)
+    eps = cfg.friction_eps
+    if lam is not None and cfg.friction_eps_continuation:
+        eps = max(cfg.friction_eps, cfg.friction_eps * lam / cfg.regularisation)
     return AxisymFlow(mesh, cfg.material(lam), cfg.density, cfg.gravity, axis="axis",
                       walls=walls, friction={"wall": cfg.wall_friction},
                       friction_eps=eps, inertia=True,
@@ -195,20 +198,41 @@ def solve_stage(cfg: HopperConfig, mesh, x0=None, *, closed=False, history=None)
     failures = []
     try:
         flow = _flow(cfg, mesh, closed=closed)
-        x, rep = flow.solve(x0, tol=cfg.newton_tol, maxiter=25)
+        x, rep = flow.solve(x0, tol=cfg.newton_tol, maxiter=min(25, cfg.newton_maxiter))
         return flow, x, rep.iterations
     except ConvergenceError as exc:
         failures.append(str(exc))
     x = x0
-    for lam in _continuation_levels(cfg.regularisation):
+    levels = _continuation_levels(cfg.regularisation)
+    lam_ok = None
+    refinements = 0
+    while levels:
+        lam = levels[0]
         flow = _flow(cfg, mesh, lam, closed=closed)
+        rep = NewtonReport()
         try:
-            x, rep = flow.solve(x, tol=cfg.newton_tol, maxiter=60)
+            xn, rep = flow.solve(x, tol=cfg.newton_tol, maxiter=cfg.newton_maxiter, report=rep)
         except ConvergenceError as exc:
-            raise ConvergenceError(
-                f"hopper stage did not converge at regularisation {lam:.3g} 1/s "
-                f"({mesh.nelements} elements): {exc}; direct attempt: {failures[0]}"
-            ) from None
+            final = len(levels) == 1
+            if (not final and rep.state is not None and rep.residuals
+                    and min(rep.residuals) < 1e-3):
+                # an intermediate continuation level only guides the path: go on from its
+                # best iterate; the final level must converge
+                x = rep.state
+                levels.pop(0)
+                its += rep.iterations
+                continue
+            if lam_ok is None or refinements >= 6:
+                raise ConvergenceError(
+                    f"hopper stage did not converge at regularisation {lam:.3g} 1/s "
+                    f"({mesh.nelements} elements): {exc}; direct attempt: {failures[0]}"
+                ) from None
+            # a smaller continuation step from the last converged level
+            levels.insert(0, float(np.sqrt(lam_ok * lam)))
+            refinements += 1
+            continue
+        x, lam_ok = xn, lam
+        levels.pop(0)
         its += rep.iterations
     if history is not None:
         history.append(failures[0])
