@@ -124,3 +124,20 @@ def test_flow_mode_emerges(scene):
     # the outlet carries a downward flow that is fastest on the axis
     r, v = hopper.outlet_profile(cfg, flow, x)
     assert np.all(v > 0) and v[0] == v.max()
+
+
+def test_result_roundtrip(small_run, tmp_path):
+    """solve_flow -> .npz -> export_fields gives the same contract fields."""
+    cfg, res, path, _ = small_run
+    store = hopper.save_result(res, tmp_path / "run.npz")
+    back = hopper.load_result(store)
+    assert back.config == cfg
+    assert np.allclose(back.rates, res.rates)
+    out = tmp_path / "again" / "fields.nc"
+    hopper.write_outputs(back, out, "hopper55")
+    a, b = load_flow(path), load_flow(out)
+    assert np.array_equal(a.velocity_y, b.velocity_y)
+    assert np.array_equal(a.material_fraction, b.material_fraction)
+    mesh_path = hopper.write_mesh(cfg, tmp_path / "mesh.vtu")
+    info = json.loads(mesh_path.with_suffix(".json").read_text())
+    assert set(info["boundaries"]) == {"axis", "outlet", "wall", "surface"}

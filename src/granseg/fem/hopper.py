@@ -83,6 +83,7 @@ class HopperConfig:
     max_stages: int = 200
     steady_window: tuple[float, float] = (0.1, 0.5)
     grid_dx: float = 1e-3
+    export_samples: int = 60
     newton_tol: float = 1e-6
     newton_maxiter: int = 40
     assumed: str = ASSUMED
@@ -567,7 +568,8 @@ def plot_speed(res: DischargeResult, path, stages=None) -> Path:
     n = len(res.snapshots)
     stages = [0, n // 2, n - 1] if stages is None else stages
     stages = sorted(set(s for s in stages if 0 <= s < n))
-    fig, axes = plt.subplots(1, len(stages), figsize=(4.2 * len(stages), 3.6), squeeze=False)
+    fig, axes = plt.subplots(1, len(stages), figsize=(3.6 * len(stages) + 1.0, 3.4),
+                             squeeze=False, layout="constrained")
     vmax = max(float(np.max(np.hypot(*res.snapshots[s].velocity.T))) for s in stages)
     for ax, s in zip(axes[0], stages, strict=True):
         snap = res.snapshots[s]
@@ -581,7 +583,7 @@ def plot_speed(res: DischargeResult, path, stages=None) -> Path:
         ax.set_title(f"t = {res.times[s]:.2f} s, W = {res.rates[s]:.3f} kg/s", fontsize=9)
         ax.set_xlabel("r (m)")
     axes[0][0].set_ylabel("z (m)")
-    fig.colorbar(cs, ax=axes[0].tolist(), label="|u| (m/s)")
+    fig.colorbar(cs, ax=axes[0].tolist(), label="|u| (m/s)", shrink=0.8)
     fig.suptitle(f"{cfg.half_angle_deg:g}° hopper, D0 = {cfg.outlet_diameter * 1e3:g} mm "
                  f"(assumed), index = {res.index[0]:.3f}", fontsize=10)
     path = Path(path)
@@ -609,12 +611,17 @@ def write_outputs(res: DischargeResult, fields_path, scene: str | None = None) -
                         "Coulomb wall) with kinematic free-surface update")
     attrs = {k: (int(v) if isinstance(v, bool) else v) for k, v in attrs.items()}
     times = np.asarray(res.times)
-    if times.size == 1:
+    # stages evenly spread in time for the contract file (the ADS interpolates linearly)
+    pick = np.unique(np.searchsorted(times, np.linspace(0.0, times[-1],
+                                                         max(cfg.export_samples, 1))))
+    pick = np.unique(np.clip(np.append(pick, times.size - 1), 0, times.size - 1))
+    attrs["stages_exported"] = int(pick.size)
+    if pick.size == 1:
         export.export_flow(fields_path, res.snapshots[0], x, y, geometry="axisymmetric",
                            outlet=mask, title=f"granseg FEM hopper flow ({scene})", **attrs)
     else:
-        export.export_flow(fields_path, res.snapshots, x, y, times=times,
-                           geometry="axisymmetric", outlet=mask,
+        export.export_flow(fields_path, [res.snapshots[i] for i in pick], x, y,
+                           times=times[pick], geometry="axisymmetric", outlet=mask,
                            title=f"granseg FEM hopper flow ({scene})", **attrs)
     export.write_native_series(out / "native" / "flow.pvd", res.snapshots, times)
     rows = ["time_s,discharge_rate_kg_s,vessel_mass_kg,discharged_mass_kg,flow_mode_index,"
@@ -626,6 +633,72 @@ def write_outputs(res: DischargeResult, fields_path, scene: str | None = None) -
     plot_speed(res, out / "speed.png")
     gio.write_text(json.dumps(summ, indent=2, default=float) + "\n", out / "summary.json")
     return summ
+
+
+def write_mesh(cfg: HopperConfig, path) -> Path:
+    """Native mesh of the initial fill (``.vtu``, cell data ``boundary`` absent; facets named in
+    the field data of the sibling ``.json``) for the ``generate_mesh`` rule."""
+    import meshio
+
+    path = Path(path)
+    mesh = hopper_mesh(cfg.geometry, cfg.mesh_size, surface=flat_surface(
+        cfg.geometry, n=cfg.surface_points), outlet_refine=cfg.outlet_refine)
+    pts = np.column_stack([mesh.p.T, np.zeros(mesh.p.shape[1])])
+    m = meshio.Mesh(pts, [("triangle", mesh.t.T)])
+    with gio.atomic_path(path) as tmp:
+        meshio.write(tmp, m, file_format="vtu")
+    info = {"elements": int(mesh.nelements), "nodes": int(mesh.p.shape[1]),
+            "boundaries": {k: mesh.facets[:, v].T.tolist() for k, v in mesh.boundaries.items()},
+            "volume_m3": axisym_volume(mesh), "assumed": cfg.assumed,
+            "config": {k: (list(v) if isinstance(v, tuple) else v)
+                       for k, v in asdict(cfg).items()}}
+    gio.write_text(json.dumps(info) + "\n", path.with_suffix(".json"))
+    return path
+
+
+def save_result(res: DischargeResult, path) -> Path:
+    """Store a discharge run (series and every stage's snapshot) as ``.npz`` (solve_flow)."""
+    path = Path(path)
+    arrays = {
+        "config": np.array(json.dumps(asdict(res.config))),
+        "times": np.asarray(res.times), "rates": np.asarray(res.rates),
+        "vessel_mass": np.asarray(res.vessel_mass),
+        "discharged_mass": np.asarray(res.discharged_mass),
+        "elements": np.asarray(res.elements), "iterations": np.asarray(res.iterations),
+        "index": np.asarray(res.index), "outlet_speed": np.asarray(res.outlet_speed),
+        "settle_velocity": np.asarray(res.settle_velocity),
+        "wall_time_s": np.asarray(res.wall_time_s),
+    }
+    for i, (snap, surf) in enumerate(zip(res.snapshots, res.surfaces, strict=True)):
+        arrays[f"s{i}_points"] = snap.points
+        arrays[f"s{i}_triangles"] = snap.triangles
+        arrays[f"s{i}_velocity"] = snap.velocity
+        arrays[f"s{i}_pressure"] = np.asarray(snap.point_data.get("pressure", []))
+        arrays[f"s{i}_surface"] = surf
+    with gio.atomic_path(path) as tmp:
+        with open(tmp, "wb") as fh:
+            np.savez_compressed(fh, **arrays)
+    return path
+
+
+def load_result(path) -> DischargeResult:
+    """Read a run written by :func:`save_result` (export_fields)."""
+    with np.load(path, allow_pickle=False) as z:
+        cdict = json.loads(str(z["config"]))
+        cdict["steady_window"] = tuple(cdict["steady_window"])
+        res = DischargeResult(HopperConfig(**cdict))
+        for k in ("times", "rates", "vessel_mass", "discharged_mass", "elements", "iterations",
+                  "index"):
+            setattr(res, k, z[k].tolist())
+        res.outlet_speed = list(z["outlet_speed"])
+        res.settle_velocity = float(z["settle_velocity"])
+        res.wall_time_s = float(z["wall_time_s"])
+        for i in range(len(res.times)):
+            pdata = {"pressure": z[f"s{i}_pressure"]} if z[f"s{i}_pressure"].size else {}
+            res.snapshots.append(export.Snapshot(z[f"s{i}_points"], z[f"s{i}_triangles"],
+                                                 z[f"s{i}_velocity"], pdata))
+            res.surfaces.append(z[f"s{i}_surface"])
+    return res
 
 
 def run_hopper_scene(scene: str, fields_path, *, log=None, **overrides) -> dict:
