@@ -167,3 +167,39 @@ def test_paper_scheme_refuses_axisymmetric():
     with pytest.raises(ParameterError, match="planar"):
         ads.solve(flow, diffusivity=1e-6, percolation_length=1e-3, initial_fines=0.5, t_end=0.1,
                   scheme="liu-lax-wendroff")
+
+
+def test_implicit_steady_solver_finds_the_explicit_steady_state(drum):
+    """Pseudo-transient continuation converges to the steady state of the same discrete scheme
+    the explicit march reaches, conserving each species (exact logistic case and lens drum)."""
+    from granseg.ads import verification as v
+
+    p = v.LAYER
+    flow = analytic.sheared_layer(height=p["h"], length=p["h"] / 24, shear_rate=p["gamma"],
+                                  nx=2, ny=24)
+    kw = {"diffusivity": p["D"], "percolation_length": p["S"], "initial_fines": p["c0"],
+          "t_end": 60.0, "steady_tol": 1e-10}
+    a = ads.solve(flow, **kw)
+    b = ads.solve(flow, steady_solver="implicit", **kw)
+    np.testing.assert_allclose(b["concentration_small"].values[-1],
+                               a["concentration_small"].values[-1], atol=1e-9)
+    assert abs(b.attrs["fines_relative_change"]) < 1e-12 and b.attrs["steady_iterations"] > 0
+    kw = {"initial_fines": 0.5, "t_end": 400.0, "steady_tol": 1e-5}
+    a, b = _solve(drum, **kw), _solve(drum, steady_solver="implicit", **kw)
+    assert isinstance(a.attrs["steady_time_s"], float)
+    diff = np.nanmax(np.abs(a["concentration_small"].values[-1]
+                            - b["concentration_small"].values[-1]))
+    assert diff < 1e-4
+    c = b["concentration_small"].values[-1]
+    assert np.nanmin(c) >= 0 and np.nanmax(c) <= 1 and np.nanmax(c) - np.nanmin(c) > 0.1
+    assert abs(b.attrs["fines_relative_change"]) < 1e-12
+    assert b.time.values[-1] == 400.0 and b.attrs["steady_solver"] == "implicit"
+
+
+def test_implicit_steady_solver_refuses_what_it_cannot_do(drum):
+    with pytest.raises(ParameterError, match="needs steady_tol"):
+        _solve(drum, steady_solver="implicit")
+    with pytest.raises(ParameterError, match="finite-volume"):
+        _solve(drum, steady_solver="implicit", steady_tol=1e-3, scheme="liu-lax-wendroff")
+    with pytest.raises(ParameterError, match="steady_solver"):
+        _solve(drum, steady_solver="newton", steady_tol=1e-3)

@@ -41,6 +41,13 @@ def test_ads_writes_contract_output(flow, tmp_path):
         assert ds.attrs["shear"] == "magnitude" and ds.attrs["flow_file"] == str(flow)
     q = granseg("ads", flow, *BASE, "--output", tmp_path / "q.nc", "--quiet")
     assert q.returncode == 0 and q.stderr == ""
+    s = granseg("ads", flow, *BASE, "--output", tmp_path / "s.nc", "--steady-tol", "1e-4",
+                "--steady-solver", "implicit")
+    assert s.returncode == 0, s.stderr
+    assert "implicit steady iteration" in s.stderr
+    with xr.open_dataset(tmp_path / "s.nc") as ds:
+        assert ds.attrs["steady_solver"] == "implicit"
+        assert ds.attrs["steady_final_rate_per_s"] <= 1e-4
 
 
 def _bad_flow(tmp_path, mutate):

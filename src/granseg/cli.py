@@ -60,6 +60,9 @@ def _ads_arguments(p: argparse.ArgumentParser) -> None:
                    help="shear rate: |dvx/dy| (paper eq. 3) or sqrt(2 D:D)")
     p.add_argument("--steady-tol", type=float, metavar="TOL",
                    help="stop once max|dc/dt| <= TOL (1/s)")
+    p.add_argument("--steady-solver", default="explicit", choices=("explicit", "implicit"),
+                   help="with --steady-tol: march in time (explicit, default) or find the steady "
+                   "state by implicit pseudo-time iterations")
     p.add_argument("--material-threshold", type=float, default=0.5,
                    help="material cells: material_fraction >= this (default 0.5)")
     p.add_argument("--quiet", action="store_true", help="no progress output")
@@ -80,7 +83,7 @@ def _ads_run(args) -> int:
         percolation_length=args.percolation_length, initial_fines=c0, t_end=args.t_end,
         output_every=args.output_every, scheme=args.scheme, dt=args.dt, shear=args.shear,
         steady_tol=args.steady_tol, progress=not args.quiet,
-        material_threshold=args.material_threshold,
+        material_threshold=args.material_threshold, steady_solver=args.steady_solver,
     )
     if not args.quiet:
         import xarray as xr

@@ -252,6 +252,10 @@ class _Progress:
 
     @staticmethod
     def _print(info):
+        if "rate" in info:
+            print(f"ads: implicit steady iteration {info['steps']}, max|dc/dt| = "
+                  f"{info['rate']:.3g} 1/s", file=sys.stderr, flush=True)
+            return
         eta = info["eta_s"]
         eta = f"{eta:.0f} s" if np.isfinite(eta) else "?"
         print(
@@ -275,7 +279,7 @@ class _Progress:
 def solve(
     flow, *, diffusivity, percolation_length, initial_fines, t_end, output_every=None,
     output_times=None, scheme=_schemes.DEFAULT_SCHEME, dt=None, shear="dvx_dy", steady_tol=None,
-    progress=None, material_threshold=MATERIAL_THRESHOLD,
+    progress=None, material_threshold=MATERIAL_THRESHOLD, steady_solver="explicit",
 ) -> xr.Dataset:
     """Transport the fines concentration through ``flow`` and return the concentration dataset.
 
@@ -310,6 +314,12 @@ def solve(
         ``t_end``, ``steps``, ``elapsed_s``, ``eta_s``.
     material_threshold : float
         Cells with ``material_fraction >= material_threshold`` are material cells.
+    steady_solver : {"explicit", "implicit"}
+        With ``steady_tol``: ``"explicit"`` marches in time until steady (time-accurate, the
+        steady time is recorded); ``"implicit"`` finds the same steady state of the scheme by
+        implicit pseudo-transient continuation (:mod:`granseg.ads.steady`; steady flow fields and
+        finite-volume schemes only). Its result is labelled with time ``t_end``; the physical
+        time to reach it is not resolved.
     """
     wall0 = _time.perf_counter()
     D = _number("diffusivity", diffusivity, "m2 s-1")
@@ -323,6 +333,12 @@ def solve(
         raise ParameterError(f"material_threshold must lie in (0, 1], got {material_threshold!r}")
     tol = _number("steady_tol", steady_tol, "s-1", positive=True, allow_none=True)
     fixed_dt = _number("dt", dt, "s", positive=True, allow_none=True)
+    if steady_solver not in ("explicit", "implicit"):
+        raise ParameterError(
+            f"steady_solver must be 'explicit' or 'implicit', got {steady_solver!r}"
+        )
+    if steady_solver == "implicit" and tol is None:
+        raise ParameterError("steady_solver='implicit' needs steady_tol (1/s)")
     stops = _output_times(t_end, output_every, output_times)
     full = as_flow(flow)
     sl = material_box(full, thr)
@@ -368,9 +384,25 @@ def solve(
     report = _Progress(progress, t_end)
     steady_time = None
     t, steps = 0.0, 0
+    implicit = {}
+    if steady_solver == "implicit":
+        if not sch.uses_projection or problem.transient:
+            raise ParameterError(
+                f"steady_solver='implicit' needs a steady flow field and a finite-volume scheme, "
+                f"not {sch.name!r}" + (" with a transient field" if problem.transient else "")
+            )
+        from .steady import pseudo_transient
+
+        implicit = pseudo_transient(stepper, c, tol=tol, progress=(
+            None if report.fn is None else lambda it, r: report.fn(
+                {"t": float("nan"), "t_end": t_end, "steps": it, "elapsed_s": 0.0,
+                 "eta_s": float("nan"), "rate": r})))
+        t, steps, steady_time = t_end, implicit["iterations"], "not resolved (implicit solve)"
+        record(t_end)
     # steps never straddle flow sample times (the volume-change fields are per interval)
     halts = np.union1d(stops, problem.times[(problem.times > 0) & (problem.times < t_end)])
-    for t, steps, rate in march(stepper, c, t0=0.0, t_end=t_end, dt=step_dt, stops=halts):
+    marching = march(stepper, c, t0=0.0, t_end=t_end, dt=step_dt, stops=halts)
+    for t, steps, rate in (marching if steady_solver == "explicit" else ()):
         if tol is not None and rate <= tol:
             steady_time = t
             record(t)
@@ -378,7 +410,8 @@ def solve(
         if np.any(np.abs(stops - t) <= 1e-12 * max(1.0, t)):
             record(t)
         report(t, steps)
-    report(t, steps, force=True)
+    if steady_solver == "explicit":
+        report(t, steps, force=True)
     if variable:
         q_end = float(np.sum(stepper.q)) + stepper.discharged_q
         l_end = float(np.sum(stepper.m - stepper.q)) + stepper.discharged_m - stepper.discharged_q
@@ -409,7 +442,9 @@ def solve(
         large_relative_change=(l_end - l_init) / l_init if l_init > 0 else 0.0,
         flow_file=flow.path or "in-memory", flow_sha256=flow.checksum or "none",
         package_version=metadata.__version__, git_revision=metadata.git_revision(),
-        wall_time_s=round(wall, 3), **diag,
+        wall_time_s=round(wall, 3), steady_solver=steady_solver,
+        steady_iterations=implicit.get("iterations", "none"),
+        steady_final_rate_per_s=implicit.get("rate", "none"), **diag,
     )
     ds = xr.Dataset(
         {"concentration_small": (("time", "y", "x"), conc, metadata.attrs("concentration_small"))},
