@@ -2,7 +2,8 @@
 
 Run single-threaded (OMP_NUM_THREADS=1 MKL_NUM_THREADS=1):
 
-    python benchmarks/bench_fem.py --out results/benchmarks/fem_drum.json [--sizes 0.006 0.004 0.003]
+    python benchmarks/bench_fem.py --out results/benchmarks/fem_drum.json \
+        [--sizes 0.006 0.0045 0.003]
 
 Records machine, package versions and git revision beside the numbers.
 """
@@ -14,7 +15,6 @@ import json
 import os
 import platform
 import time
-from dataclasses import replace
 
 import numpy as np
 import scipy
@@ -34,7 +34,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     params = drum.DrumParameters(rheology=args.rheology)
     t0 = time.perf_counter()
-    study = drum.mesh_study(replace(params, warm_start_size=None), args.sizes)
+    study = drum.mesh_study(params, args.sizes)
     out = {
         "machine": platform.platform(), "processor": platform.processor(),
         "cpu_count": os.cpu_count(), "omp_num_threads": os.environ.get("OMP_NUM_THREADS"),

@@ -118,3 +118,14 @@ def test_export_axisymmetric_grid_and_errors():
         export.contract_grid(0, 1, 0, 1, 0.0)
     with pytest.raises(ParameterError, match="velocity"):
         export.Snapshot(np.zeros((3, 2)), [[0, 1, 2]], np.zeros((2, 2)))
+
+
+def test_smooth_positive_part():
+    """The smoothed positive part is >= max(p, 0), tends to it away from 0, derivative checked."""
+    p = np.linspace(-50.0, 50.0, 101)
+    v, d = rheology.positive_part(p, 0.0, 5.0)
+    assert np.all(v >= np.maximum(p, 0.0))
+    assert v[-1] == pytest.approx(50.0, rel=1e-2) and v[0] < 0.2
+    h = 1e-6
+    fd = (rheology.positive_part(p + h, 0.0, 5.0)[0] - rheology.positive_part(p - h, 0.0, 5.0)[0])
+    np.testing.assert_allclose(d, fd / (2 * h), rtol=1e-6)

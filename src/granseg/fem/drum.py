@@ -226,7 +226,7 @@ class DrumSolution:
         snap = export.snapshot_from_p2(self.problem.ubasis, self.u,
                                        scalars={"pressure": (self.problem.pbasis, self.p)})
         g2, eta = _nodal_g2_eta(self)
-        snap.point_data["shear_rate"] = np.sqrt(g2)
+        snap.point_data["shear_rate"] = np.sqrt(np.maximum(g2, 0.0))
         snap.point_data["viscosity"] = eta
         return snap
 
@@ -902,3 +902,17 @@ def run(params: DrumParameters, fields_path, native_path, summary_path,
     """Solve the drum flow and write ``fields.nc``, the native ``.vtu`` and ``summary.json``."""
     sol = solve_drum(params, verbose=verbose)
     return write_outputs(sol, fields_path, native_path, summary_path, grid_spacing=grid_spacing)
+
+
+def write_figure4(sol: DrumSolution, path, n_stations: int = 41,
+                  delta0_reference: float = 14.8e-3) -> Path:
+    """Fig. 4 data as CSV (atomic): x (m), FEM surface streamwise speed and the two lens-model
+    curves (m s-1); the header records both delta0 values (m)."""
+    d = figure4_data(sol, n_stations, delta0_reference)
+    lines = [f"# delta0_fem_m={d['delta0_fem_m']:.6g}, delta0_reference_m="
+             f"{d['delta0_reference_m']:.6g}, half_length_m={d['half_length_m']:.6g}",
+             "x_m,u_s_fem_m_s,u_s_lens_fem_delta0_m_s,u_s_lens_reference_m_s"]
+    for row in zip(d["x_m"], d["u_s_fem_m_s"], d["u_s_lens_fem_delta0_m_s"],
+                   d["u_s_lens_reference_m_s"], strict=True):
+        lines.append(",".join(f"{v:.6g}" for v in row))
+    return gio.write_text("\n".join(lines) + "\n", path)
