@@ -6,7 +6,9 @@ compiled with numba and the paper's scheme in plain NumPy it measures wall time 
 material-cell updates per second and simulated seconds per wall second, then the wall time of a
 default-scheme run from a well-mixed load (c0 = 0.5, D = 16.1 mm^2/s, S = 0.29 mm) until
 ``max |dc/dt|`` falls below each of the tolerances ``steady_tol`` (1e-2 then 1e-3 1/s by
-default; cumulative times). Writes ``benchmarks/results/ads.csv`` (one row per measurement,
+default; cumulative times), and the wall time of the implicit steady solver
+(:mod:`granseg.ads.steady`) to the same tolerances, with the largest difference between the two
+steady states. Writes ``benchmarks/results/ads.csv`` (one row per measurement,
 with machine, versions and git revision) and prints a table.
 
 Usage: ``python benchmarks/run.py [--n 500] [--steady-tol 1e-2 1e-3] [--no-steady] [--quick]``
@@ -78,7 +80,8 @@ def main(argv=None) -> int:
                     help="steady criteria max|dc/dt| (1/s), reached one after the other")
     ap.add_argument("--t-max", type=float, default=400.0, help="cap on simulated time, s")
     ap.add_argument("--seconds", type=float, default=4.0, help="timing window per scheme, s")
-    ap.add_argument("--no-steady", action="store_true", help="skip the steady-state run")
+    ap.add_argument("--no-steady", action="store_true", help="skip the explicit steady run")
+    ap.add_argument("--no-implicit", action="store_true", help="skip the implicit steady runs")
     ap.add_argument("--quick", action="store_true", help="n = 128, 1 s windows")
     args = ap.parse_args(argv)
     if args.quick:
@@ -124,6 +127,26 @@ def main(argv=None) -> int:
             })
             if a["steady_time_s"] == "not reached":
                 break
+        explicit_state = c
+    if not args.no_implicit:
+        for tol in sorted(args.steady_tol, reverse=True):
+            t0, p0 = time.perf_counter(), time.process_time()
+            ds = ads.solve(flow, diffusivity=D, percolation_length=S, initial_fines=C0,
+                           t_end=args.t_max, steady_tol=tol, steady_solver="implicit",
+                           progress=True)
+            wall, cpu = time.perf_counter() - t0, time.process_time() - p0
+            a = ds.attrs
+            ci = ds["concentration_small"].values[-1]
+            row = {
+                "case": "drum-steady-implicit", "scheme": a["scheme"],
+                "grid": f"{args.n}x{args.n}", "steps": a["steady_iterations"],
+                "material_cells": a["material_cells"], "wall_s": wall, "cpu_s": cpu,
+                "cpu_share": cpu / wall, "steady_tol_per_s": tol, "reached": True,
+                "fines_relative_change": a["fines_relative_change"],
+            }
+            if not args.no_steady and tol == min(args.steady_tol):
+                row["max_abs_diff_to_explicit"] = float(np.nanmax(np.abs(ci - explicit_state)))
+            rows.append(row)
     for r in rows:
         r.update(setup_s=setup, divergence_before_projection_rel_l1=diag[
             "flow_divergence_before_projection_rel_l1"], **info)
@@ -147,6 +170,12 @@ def main(argv=None) -> int:
                   f"{r['speedup_vs_numpy_paper_per_step']:>14.1f}"
                   f"{r['speedup_vs_numpy_paper_per_sim_s']:>15.1f}")
     for r in rows:
+        if r["case"] == "drum-steady-implicit":
+            diff = r.get("max_abs_diff_to_explicit")
+            print(f"drum ({r['scheme']}, implicit steady solver) max|dc/dt| <= "
+                  f"{r['steady_tol_per_s']:g} 1/s: {r['steps']} iterations, wall "
+                  f"{r['wall_s']:.1f} s (CPU {r['cpu_s']:.1f} s)"
+                  + (f"; max |c_implicit - c_explicit| = {diff:.2g}" if diff is not None else ""))
         if r["case"] == "drum-steady":
             state = "steady" if r["reached"] else "NOT steady"
             print(f"drum ({r['scheme']}) max|dc/dt| <= {r['steady_tol_per_s']:g} 1/s: {state} at "
