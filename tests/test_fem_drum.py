@@ -143,7 +143,15 @@ def test_drum_coarse_run_and_export(tmp_path):
     j = np.argmin(np.abs(flow.y + 0.07))
     i = np.argmin(np.abs(flow.x))
     assert flow.velocity_x[0, j, i] == pytest.approx(0.75 * 0.07, rel=0.1)
-    assert (tmp_path / "flow.vtu").is_file() and (tmp_path / "summary.json").is_file()
+    # separate export step from the native file gives the same contract file content
+    fd.export_fields(tmp_path / "flow.vtu", tmp_path / "summary.json", tmp_path / "f2.nc",
+                     grid_spacing=2.5e-3)
+    flow2 = gio.load_flow(tmp_path / "f2.nc")
+    np.testing.assert_allclose(flow2.velocity_x, flow.velocity_x, atol=1e-12)
+    np.testing.assert_allclose(flow2.material_fraction, flow.material_fraction, atol=1e-12)
+    import json
+    summ = json.loads((tmp_path / "summary.json").read_text())
+    assert summ["elements"] == sol.drum.elements and summ["wall_time_s"] > 0
 
 
 def test_drucker_prager_default_matching_is_plane_strain():

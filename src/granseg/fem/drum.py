@@ -824,8 +824,20 @@ def write_outputs(sol: DrumSolution, fields_path=None, native_path=None, summary
     if native_path is not None:
         export.write_native(native_path, sol.snapshot())
     if summary_path is not None:
-        gio.write_text(json.dumps(summ, indent=2, default=_json) + "\n", summary_path)
+        gio.write_text(json.dumps(_finite(summ), indent=2, default=_json, allow_nan=False)
+                       + "\n", summary_path)
     return summ
+
+
+def _finite(v):
+    """Non-finite floats as strings, so the JSON is strict."""
+    if isinstance(v, dict):
+        return {k: _finite(x) for k, x in v.items()}
+    if isinstance(v, list | tuple):
+        return [_finite(x) for x in v]
+    if isinstance(v, float | np.floating) and not np.isfinite(v):
+        return str(float(v))
+    return v
 
 
 def _json(v):
@@ -916,3 +928,37 @@ def write_figure4(sol: DrumSolution, path, n_stations: int = 41,
                    d["u_s_lens_reference_m_s"], strict=True):
         lines.append(",".join(f"{v:.6g}" for v in row))
     return gio.write_text("\n".join(lines) + "\n", path)
+
+
+def write_initial_mesh(params: DrumParameters, path) -> dict:
+    """The initial (straight-surface) drum mesh as ``.vtu``; returns its element count and area.
+
+    The solve regenerates and moves the mesh as the free surface evolves; this file records the
+    starting mesh of the ``generate_mesh`` step.
+    """
+    dm = drum_section(params.radius, initial_surface(params), params.size_surface,
+                      params.size_wall, params.refine_depth)
+    pts = dm.mesh.p.T
+    export.write_native(path, export.Snapshot(pts, dm.mesh.t.T, np.zeros_like(pts)))
+    return {"elements": dm.elements, "area_m2": dm.area()}
+
+
+def export_fields(native_path, summary_path, fields_path, grid_spacing: float = 0.625e-3,
+                  n_sub: int = 4) -> Path:
+    """Contract file from a solved run's native ``.vtu`` and ``summary.json`` (the
+    ``export_fields`` step when solving and exporting are separate)."""
+    snap = export.read_native(native_path)
+    summ = json.loads(Path(summary_path).read_text())
+    R = float(summ["parameters"]["radius"])
+    x, y = export.contract_grid(-R, R, -R, R, grid_spacing)
+    attrs = {k: v for k, v in summ["parameters"].items() if v is not None}
+    attrs.update(summ["rheology"])
+    attrs.update(scene="drum", frame="lab", rotation="counter-clockwise",
+                 delta0_m=summ["delta0_m"], repose_angle_deg=summ["repose_angle_deg"],
+                 kinematic_residual=summ["kinematic_residual"], elements=summ["elements"])
+    attrs = {k: (str(v) if isinstance(v, float) and not np.isfinite(v) else v)
+             for k, v in attrs.items()}
+    return export.export_flow(fields_path, snap, x, y, geometry="planar", n_sub=n_sub,
+                              title="granseg FEM flow: rotating drum (steady)",
+                              what="steady drum flow, Taylor-Hood P2/P1, regularised viscoplastic",
+                              **attrs)

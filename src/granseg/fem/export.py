@@ -283,3 +283,13 @@ def write_native_series(path, snapshots, times) -> Path:
         lines.append(f'<DataSet timestep="{t:.9g}" file="{name}"/>')
     lines += ["</Collection>", "</VTKFile>", ""]
     return gio.write_text("\n".join(lines), path)
+
+
+def read_native(path) -> Snapshot:
+    """Read a ``.vtu`` written by :func:`write_native` back into a :class:`Snapshot`."""
+    import meshio
+
+    m = meshio.read(path)
+    tri = m.get_cells_type("triangle")
+    pdata = {k: np.asarray(v) for k, v in m.point_data.items() if k != "velocity"}
+    return Snapshot(m.points[:, :2], tri, np.asarray(m.point_data["velocity"])[:, :2], pdata)
