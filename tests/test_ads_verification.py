@@ -96,7 +96,7 @@ def test_emptying_vessel_case_is_exact_for_finite_volume_schemes():
 def test_run_cases_rows_cover_every_scheme_and_case(monkeypatch):
     small = {"steady-logistic": [6, 12], "gray-thornton-shocks": [6, 12],
              "closed-vessel-planar": [12], "closed-vessel-axisymmetric": [6],
-             "rotating-blob": [12], "emptying-vessel": [4]}
+             "rotating-blob": [12], "emptying-vessel": [4], "steady-logistic-implicit": [6, 12]}
     monkeypatch.setattr(v, "GRIDS", {k: (g, g) for k, g in small.items()})
     rows = v.run_cases(quick=True)
     assert {(r["scheme"], r["case"]) for r in rows} == {
@@ -105,5 +105,6 @@ def test_run_cases_rows_cover_every_scheme_and_case(monkeypatch):
     ok = [r for r in rows if not r["note"].startswith("not applicable")]
     assert all(np.isfinite(r["error"]) and r["wall_time_s"] > 0 for r in ok)
     na = [r for r in rows if r["note"].startswith("not applicable")]
-    assert {r["case"] for r in na} <= {"closed-vessel-axisymmetric", "emptying-vessel"}
+    assert {r["case"] for r in na} <= {"closed-vessel-axisymmetric", "emptying-vessel",
+                                       "steady-logistic-implicit"}
     assert all(r["scheme"].startswith("liu-lax-wendroff") for r in na)

@@ -8,6 +8,8 @@ Cases (each function states its exact solution):
   axisymmetric sheared cylinder), and preservation of a constant state in a projected field.
 * :func:`rotating_blob` - a discontinuous blob in solid-body rotation returns after one turn and
   stays in [0, 1].
+* :func:`emptying_vessel` - discharge through outlet cells of a draining column.
+* ``steady-logistic-implicit`` - the logistic profile found by the implicit steady solver.
 
 :func:`run_cases` runs them all for every scheme in :data:`~granseg.ads.SCHEMES` and returns rows
 ``scheme, case, grid, error, observed_order, mass_error, wall_time_s`` (plus ``min_c``,
@@ -40,7 +42,7 @@ def _logistic_cell_average(z0, z1, Pe, A):
 
 
 def steady_logistic(scheme: str, ny: int, *, t_end: float = 40.0, steady_tol: float = 1e-9,
-                    **layer) -> dict:
+                    steady_solver: str = "explicit", **layer) -> dict:
     """Steady profile in a closed layer in uniform shear, no normal flow.
 
     Exact solution (facts sheet Sec. 3): ``c(z) = 1 / (1 + A exp(Pe z))``, ``z = y/h``,
@@ -55,7 +57,7 @@ def steady_logistic(scheme: str, ny: int, *, t_end: float = 40.0, steady_tol: fl
                                   nx=2, ny=ny)
     t0 = time.perf_counter()
     ds = solve(flow, diffusivity=p["D"], percolation_length=p["S"], initial_fines=p["c0"],
-               t_end=t_end, steady_tol=steady_tol, scheme=scheme)
+               t_end=t_end, steady_tol=steady_tol, scheme=scheme, steady_solver=steady_solver)
     wall = time.perf_counter() - t0
     c = ds["concentration_small"].isel(time=-1).values[:, 0]
     z = np.arange(ny + 1) / ny
@@ -253,6 +255,7 @@ GRIDS = {
     "closed-vessel-axisymmetric": ([24], [48]),
     "rotating-blob": ([32, 64], [32, 64, 128]),
     "emptying-vessel": ([10], [20]),
+    "steady-logistic-implicit": ([12, 24, 48], [16, 32, 64, 128]),
 }
 CASES = {
     "steady-logistic": (steady_logistic, lambda n: f"{n}x2"),
@@ -262,6 +265,8 @@ CASES = {
                                    lambda n: f"{n}x{n}"),
     "rotating-blob": (rotating_blob, lambda n: f"{n}x{n}"),
     "emptying-vessel": (emptying_vessel, lambda n: f"{n}x4"),
+    "steady-logistic-implicit": (
+        lambda s, n: steady_logistic(s, n, steady_solver="implicit"), lambda n: f"{n}x2"),
 }
 COLUMNS = ("scheme", "case", "grid", "error", "observed_order", "mass_error", "wall_time_s",
            "min_c", "max_c", "note")
