@@ -5,7 +5,7 @@ Public API: :data:`SCHEMES` (name -> scheme), :data:`DEFAULT_SCHEME`, :func:`sol
 :mod:`granseg.ads.verification`. Modules: :mod:`~granseg.ads.grid` (finite-volume grid, face
 fluxes, projection), :mod:`~granseg.ads.schemes` (registry), :mod:`~granseg.ads.kernels`
 (numba loops), :mod:`~granseg.ads.lw_numpy`, :mod:`~granseg.ads.stepping` (problem, steppers,
-time marching), :mod:`~granseg.ads.solver`.
+time marching), :mod:`~granseg.ads.steady` (implicit steady solver), :mod:`~granseg.ads.solver`.
 """
 
 from . import verification
