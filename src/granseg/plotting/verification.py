@@ -15,6 +15,7 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.ticker import FixedLocator, NullFormatter, ScalarFormatter
 
 COLUMNS = ("scheme", "case", "grid", "error", "observed_order", "mass_error", "wall_time_s")
 
@@ -55,6 +56,7 @@ def figure_verification(rows):
 
     Cases run on a single grid (exactness or conservation checks, no order to observe) are
     listed in a note under the figure with their largest error; the numbers are in the table.
+    Wall times are as recorded: a scheme's first case may include its JIT compilation.
 
     Parameters
     ----------
@@ -91,14 +93,18 @@ def figure_verification(rows):
             top.loglog(n[ok][i], e[ok][i], label=f"{scheme}" + (f" ({p[0]:.2f})" if p.size else ""),
                        **style[scheme])
             good = ok & np.isfinite(w) & (w > 0)
-            if good.any():
-                k = np.argsort(w[good])
+            if good.any():  # joined in grid order, like the top row
+                k = np.argsort(n[good])
                 bottom.loglog(w[good][k], e[good][k], **style[scheme])
         top.set_title(case, fontsize=10)
         top.set_xlabel("cells along the refined direction", fontsize=8)
         bottom.set_xlabel("wall time (s)", fontsize=8)
         top.legend(fontsize=6, title="scheme (observed order)", title_fontsize=6)
+        sizes = sorted({grid_size(r["grid"]) for rs in by_case[case].values() for r in rs})
+        top.xaxis.set_major_locator(FixedLocator(sizes))
+        top.xaxis.set_major_formatter(ScalarFormatter())
         for ax in (top, bottom):
+            ax.xaxis.set_minor_formatter(NullFormatter())
             ax.grid(alpha=0.3, which="both")
             ax.tick_params(labelsize=7)
     axes[0, 0].set_ylabel("error")
