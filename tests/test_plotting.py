@@ -110,3 +110,13 @@ def test_verification_figure_from_table(tmp_path):
     png = tmp_path / "v.png"
     save_figure(fig, png)
     assert is_png(png)
+
+
+def test_run_summary_of_synthetic_profile():
+    ds = synthetic()
+    ds.attrs["fines_relative_change"] = 1e-16
+    s = profiles.run_summary(ds, R)
+    assert s["t_s"] == 2.0
+    assert s["c_surface"] == pytest.approx(1 / 24) and s["c_wall"] == pytest.approx(23 / 24)
+    assert s["c_max"] == s["c_wall"] and s["delta_over_R0_at_max"] == pytest.approx(-23 / 24)
+    assert s["fines_relative_change"] == 1e-16 and np.isnan(s["wall_time_s"])

@@ -76,4 +76,5 @@ def all_targets():
         + figure("fig07")
         + figure("verification_ads")
         + ["results/verification/ads.csv", "results/tables/table5.csv"]
+        + ["results/tables/table6.csv"]
     )

@@ -31,3 +31,25 @@ rule solve_segregation:
         runtime=60,
     script:
         "../scripts/solve_segregation.py"
+
+
+rule tabulate_drum_runs:
+    message:
+        "Table 6: summary of the drum runs"
+    input:
+        concentration=concentration(DRUM_RUNS),
+        code=package_code("plotting/profiles.py"),
+    output:
+        table=report("results/tables/table6.csv", caption="../report/table6.rst", category="Drum"),
+        record="results/tables/table6.yaml",
+    params:
+        runs={r: {k: v for k, v in DRUM_RUNS[r].items() if k != "roles"} for r in DRUM_RUNS},
+        radius=DRUM["geometry"]["radius"],
+    log:
+        "results/drum/logs/tabulate_drum_runs.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/tabulate_drum_runs.py"

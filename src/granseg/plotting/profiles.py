@@ -105,6 +105,27 @@ def read_reference(path: str | Path) -> tuple[np.ndarray, np.ndarray, str]:
     return a[:, 0], a[:, 1], source
 
 
+def run_summary(ds: xr.Dataset, radius: float) -> dict:
+    """Key numbers of one drum run from its concentration dataset (last time as steady).
+
+    Returns
+    -------
+    dict
+        ``t_s`` (last time), ``c_max`` and ``delta_over_R0_at_max`` (centre-line maximum of c_s
+        and its depth), ``c_surface`` and ``c_wall`` (centre-line c_s at the first and last
+        material cell), ``fines_relative_change`` (relative change of the fines amount over the
+        run, as recorded by the solver), ``wall_time_s`` (solver wall time, as recorded).
+    """
+    z, c, t = centre_line(ds, radius)
+    i = int(np.argmax(c))
+    return {
+        "t_s": t, "c_max": float(c[i]), "delta_over_R0_at_max": float(z[i]),
+        "c_surface": float(c[0]), "c_wall": float(c[-1]),
+        "fines_relative_change": float(ds.attrs.get("fines_relative_change", np.nan)),
+        "wall_time_s": float(ds.attrs.get("wall_time_s", np.nan)),
+    }
+
+
 def grid_dependence(datasets, grid_factors, radius: float) -> list[dict]:
     """Compare the steady centre-line profile across ADS grids, against the finest grid.
 
