@@ -89,7 +89,11 @@ class DrumParameters:
     regularisation : float
         Final lambda (s-1); continuation starts at ``regularisation_start``.
     viscosity_min : float
-        Final eta_min (Pa s).
+        Final eta_min (Pa s). A numerical floor needed for convergence (the near-surface skin
+        has p -> 0 and, with inertia, cell Reynolds numbers >> 1 without it); it also acts as
+        a Newtonian "collisional" viscosity and thickens the layer, so it is a model choice:
+        Drucker–Prager runs at 3 mm gave delta0 ~ 13.0 mm at 0.05 Pa s and ~ 14.4 mm at
+        0.1 Pa s (the default), and did not converge at 0.03 Pa s.
     viscosity_min_start : float
         eta_min during the lambda continuation, then lowered to ``viscosity_min``.
     pressure_smoothing : float
