@@ -24,6 +24,12 @@ continuation in the regularisation λ), then the discharge stages. Funnel or mas
 imposed; it is measured by the flow-mode index (speed next to the wall over speed on the axis at
 mid-height of the cone) and compared with Jenike's conical mass-flow bound.
 
+Numerical parameters (config values, recorded in every output): regularisation λ = 0.01 1/s
+(reached by continuation from 1 1/s), floor viscosity η_min = 0.2 Pa s (of the order of the
+collisional viscosity ρ d² γ̇ at the orifice; the rate falls by ~8 % from η_min = 0.05 to 0.2),
+wall-slip scale ε = 1 mm/s, softplus pressure scale 5 Pa, Newton tolerance 1e-6 of the gravity
+load.
+
 Assumed dimensions (not in any source available): outlet 25 mm, no cylinder, conical fill to the
 stated fill height; every output records them as ``assumed``.
 """
@@ -77,6 +83,7 @@ class HopperConfig:
     mesh_size: float = 0.005
     outlet_refine: float = 0.4
     surface_points: int = 25
+    surface_scheme: str = "upwind"
     step_height: float | None = None
     step_mass_fraction: float = 0.03
     stop_mass_fraction: float = 0.15
@@ -100,6 +107,9 @@ class HopperConfig:
             raise ParameterError(f"stop_mass_fraction={self.stop_mass_fraction!r} not in [0, 1)")
         if self.surface_points < 4:
             raise ParameterError(f"surface_points={self.surface_points!r} must be >= 4")
+        if self.surface_scheme not in ("upwind", "central"):
+            raise ParameterError(f"surface_scheme={self.surface_scheme!r}; expected upwind or "
+                                 "central")
         if self.rheology not in ("drucker_prager", "mu_i"):
             raise ParameterError(f"rheology={self.rheology!r}; expected drucker_prager or mu_i")
         _ = self.geometry  # validates the geometry
@@ -333,14 +343,17 @@ def outlet_profile(cfg: HopperConfig, flow: AxisymFlow, x, n: int = 10) -> tuple
 # --------------------------------------------------------------------------------------------
 
 
-def surface_rate(surf: np.ndarray, vel: np.ndarray) -> np.ndarray:
-    """∂h/∂t = u_z − u_r ∂h/∂r (m/s) at the surface points, ∂h/∂r upwinded along u_r (first
-    order; zero on the axis by symmetry)."""
+def surface_rate(surf: np.ndarray, vel: np.ndarray, scheme: str = "upwind") -> np.ndarray:
+    """∂h/∂t = u_z − u_r ∂h/∂r (m/s) at the surface points; ∂h/∂r upwinded along u_r (first
+    order) or central (second order); zero on the axis by symmetry."""
     r, h = surf[:, 0], surf[:, 1]
-    slope = np.diff(h) / np.diff(r)
-    back = np.concatenate([[0.0], slope])  # (h_i - h_{i-1}) / dr, zero slope at the axis
-    fwd = np.concatenate([slope, [slope[-1]]])
-    dh = np.where(vel[0] > 0, back, fwd)
+    if scheme == "central":
+        dh = np.gradient(h, r)
+    else:
+        slope = np.diff(h) / np.diff(r)
+        back = np.concatenate([[0.0], slope])  # (h_i - h_{i-1}) / dr, zero slope at the axis
+        fwd = np.concatenate([slope, [slope[-1]]])
+        dh = np.where(vel[0] > 0, back, fwd)
     dh[0] = 0.0
     return vel[1] - vel[0] * dh
 
@@ -349,7 +362,7 @@ def _advance_surface(cfg: HopperConfig, surf: np.ndarray, vel: np.ndarray, dt: f
     """Kinematic update of the surface polyline; returns the new polyline ending on the wall."""
     g = cfg.geometry
     r, h = surf[:, 0], surf[:, 1]
-    h_new = h + dt * surface_rate(surf, vel)
+    h_new = h + dt * surface_rate(surf, vel, cfg.surface_scheme)
     zw = g.wall_height(r)
     f = h_new - zw
     if f[-1] <= 0:
@@ -481,7 +494,7 @@ def run_discharge(cfg: HopperConfig, *, keep_snapshots: bool = True, log=None) -
         pts[1] -= 1e-7
         pts[0, -1] -= 1e-7
         vel = velocity_at(flow, x, pts)
-        vmax = max(float(np.max(np.abs(surface_rate(surf, vel)))), 1e-12)
+        vmax = max(float(np.max(np.abs(surface_rate(surf, vel, cfg.surface_scheme)))), 1e-12)
         dt = step_h / vmax
         dr = surf[1, 0] - surf[0, 0]
         dt = min(dt, 0.9 * dr / max(float(np.max(np.abs(vel[0]))), 1e-12))
