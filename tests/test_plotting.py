@@ -42,6 +42,29 @@ def test_centre_line_recovers_exact_profile():
     assert t0 == 0.0 and np.allclose(c0, 0.5)
 
 
+def test_centre_line_normal_to_a_tilted_surface():
+    """Surface y = x tan(25 deg) through the axis, c_s = depth below it over R0: the line normal
+    to the surface recovers c_s = -delta/R0 (bilinear interpolation of a linear field is exact)."""
+    n, theta = 120, np.deg2rad(25.0)
+    x = -R + (np.arange(n) + 0.5) * 2 * R / n
+    X, Y = np.meshgrid(x, x)
+    depth = X * np.sin(theta) - Y * np.cos(theta)
+    inside = (X**2 + Y**2 < R**2) & (depth > 0)
+    c = np.where(inside, depth / R, np.nan)
+    ds = xr.Dataset({"concentration_small": (("y", "x"), c)}, coords={"x": x, "y": x})
+    assert np.rad2deg(profiles.surface_angle(ds, R)) == pytest.approx(25.0, abs=1.0)
+    z, cs, _ = profiles.centre_line(ds, R, angle=theta)
+    assert z[0] > -0.05 and z[-1] < -0.95
+    np.testing.assert_allclose(cs, -z, atol=1e-9)
+    z, cs, _ = profiles.centre_line(ds, R)  # estimated angle: close, not exact
+    np.testing.assert_allclose(cs, -z, atol=0.02)
+    start, end = profiles.centre_line_path(ds, R, angle=theta)
+    np.testing.assert_allclose(start, 0.0, atol=1e-9)  # the surface passes through the axis
+    np.testing.assert_allclose(end, R * np.array([np.sin(theta), -np.cos(theta)]))
+    fig = drum.figure_05(ds.expand_dims(time=[1.0]), [1.0], R)
+    assert fig.axes[0].lines[-1].get_xdata()[-1] == pytest.approx(R * 1e3 * np.sin(theta), abs=1)
+
+
 def test_figures_written_as_png_and_pdf(tmp_path):
     ds = synthetic()
     targets = {

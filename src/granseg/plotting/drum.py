@@ -2,7 +2,9 @@
 
 Fields are drawn in the coordinates of the flow file: for the analytic thin-layer field x runs
 along the free surface and y normal to it, so the free surface is horizontal at the top of the
-material. c_s is drawn with a fixed 0..1 colour scale so that panels and figures compare.
+material; a lab-frame (FEM) field shows the inclined surface, and the centre line is taken normal
+to it (:mod:`granseg.plotting.profiles`). c_s is drawn with a fixed 0..1 colour scale so that
+panels and figures compare.
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Circle
 
-from .profiles import centre_line, field_at
+from .profiles import centre_line, centre_line_path, field_at
 
 CMAP = "viridis"
 NO_REFERENCE = "DEM reference (Schlick et al. 2015) not available"
@@ -64,8 +66,8 @@ def figure_05(ds, times, radius: float):
         else:
             ax.set_ylabel("y (mm)")
         if k == n - 1:  # the path of the centre-line profiles (Fig. 6)
-            z, _, _ = centre_line(ds, radius, t)
-            ax.plot([0, 0], [z[0] * radius * 1e3, z[-1] * radius * 1e3], "w--", lw=1.2)
+            path = centre_line_path(ds, radius, t) * 1e3
+            ax.plot(path[:, 0], path[:, 1], "w--", lw=1.2)
     fig.colorbar(mesh, ax=axes, shrink=0.8, label="$c_s$ (small-particle concentration)")
     return fig
 

@@ -1,10 +1,15 @@
 """Profiles extracted from concentration files: the drum centre line and the grid study.
 
-The drum centre line is the vertical through the drum axis (x = 0) from the free surface down to
-the wall, as in the paper's Figs. 6 and 7. Its coordinate is the signed depth over the drum
-radius, delta/R0 = (y - y_s)/R0, 0 at the free surface y_s and -1 at the wall. c_s on the line is
-linearly interpolated in x between the two cell columns around x = 0; the free surface is the top
-face of the highest material cell of the centre column.
+The drum centre line (the paper's Figs. 5 dashed line, 6 and 7) starts at the free surface above
+the drum axis and runs normal to the free surface through the axis down to the wall. Its
+coordinate is the signed depth over the drum radius, delta/R0, 0 at the free surface and about -1
+at the wall. The free surface is estimated from the material cells: per column, the top face of
+the highest material cell; a least-squares line through the central half of the surface
+(|x| < R0/2) gives its slope angle theta (0 for the analytic thin-layer field, whose x axis runs
+along the surface; the dynamic angle of repose for a lab-frame FEM field). c_s is bilinearly
+interpolated at points a cell height apart along the line; points whose interpolation touches a
+cell without material are dropped.
+
 """
 
 from __future__ import annotations
@@ -42,22 +47,45 @@ def field_at(ds: xr.Dataset, time: float | None = None) -> tuple[float, np.ndarr
     return (float(times[i]), np.asarray(c.isel(time=i).transpose("y", "x").values, float))
 
 
-def centre_line(ds: xr.Dataset, radius: float, time: float | None = None):
+def _surface_points(c, x, y, radius):
+    """Columns of the central half and the top face of their highest material cell, m."""
+    dy = float(y[1] - y[0])
+    material = np.isfinite(c)
+    cols = np.flatnonzero(material.any(axis=0) & (np.abs(x) < radius / 2))
+    if cols.size < 2:
+        raise ContractError("no material in the central half of the drum")
+    top = np.array([y[np.flatnonzero(material[:, j]).max()] for j in cols]) + dy / 2
+    return x[cols], top
+
+
+def surface_angle(ds: xr.Dataset, radius: float, time: float | None = None) -> float:
+    """Slope angle (rad) of the free surface, from the material cells (see module docstring)."""
+    _, c = field_at(ds, time)
+    xs, top = _surface_points(c, np.asarray(ds["x"].values, float),
+                              np.asarray(ds["y"].values, float), radius)
+    return float(np.arctan(np.polyfit(xs, top, 1)[0]))
+
+
+def centre_line(ds: xr.Dataset, radius: float, time: float | None = None,
+                angle: float | None = None):
     """c_s along the drum centre line.
 
     Parameters
     ----------
     ds : xarray.Dataset
-        Concentration dataset (``concentration_small`` on ``x``, ``y`` in m).
+        Concentration dataset (``concentration_small`` on ``x``, ``y`` in m, drum axis at the
+        origin).
     radius : float
         Drum radius R0, m.
     time : float, optional
         Time, s (nearest stored instant); default the last (steady) one.
+    angle : float, optional
+        Slope angle of the free surface, rad; default estimated by :func:`surface_angle`.
 
     Returns
     -------
     delta_over_R0 : ndarray
-        Signed depth over R0 of the material cell centres, from near 0 down to near -1.
+        Signed depth below the free surface over R0, from near 0 down to near -1.
     c : ndarray
         c_s at those depths.
     t : float
@@ -66,16 +94,58 @@ def centre_line(ds: xr.Dataset, radius: float, time: float | None = None):
     t, c = field_at(ds, time)
     x = np.asarray(ds["x"].values, float)
     y = np.asarray(ds["y"].values, float)
-    j = int(np.clip(np.searchsorted(x, 0.0), 1, x.size - 1))
-    w = (0.0 - x[j - 1]) / (x[j] - x[j - 1])
-    line = (1 - w) * c[:, j - 1] + w * c[:, j]
-    inside = np.isfinite(line)
-    if not inside.any():
-        raise ContractError("no material on the drum centre line x = 0")
-    dy = float(y[1] - y[0])
-    surface = y[inside].max() + dy / 2
-    order = np.argsort(y[inside])[::-1]  # from the surface downwards
-    return ((y[inside][order] - surface) / radius, line[inside][order], t)
+    normal, s_surf = _line_geometry(ds, radius, time, angle)
+    h = float(y[1] - y[0])
+    s = s_surf + (np.arange(int(np.ceil((radius - s_surf) / h))) + 0.5) * h
+    s = s[s < radius]
+    values = _bilinear(c, x, y, s * normal[0], s * normal[1])
+    keep = np.isfinite(values)
+    if not keep.any():
+        raise ContractError("no material on the drum centre line")
+    return ((s_surf - s[keep]) / radius, values[keep], t)
+
+
+def _line_geometry(ds, radius, time, angle):
+    """Unit normal into the bed and the signed distance of the surface from the axis along it."""
+    _, c = field_at(ds, time)
+    x = np.asarray(ds["x"].values, float)
+    y = np.asarray(ds["y"].values, float)
+    theta = surface_angle(ds, radius, time) if angle is None else float(angle)
+    xs, top = _surface_points(c, x, y, radius)
+    y0 = float(np.mean(top - np.tan(theta) * xs))  # surface line y = y0 + x tan(theta)
+    normal = np.array([np.sin(theta), -np.cos(theta)])
+    return normal, -y0 * np.cos(theta)  # the surface meets the normal through the axis there
+
+
+def centre_line_path(ds: xr.Dataset, radius: float, time: float | None = None,
+                     angle: float | None = None) -> np.ndarray:
+    """End points ``[[x, y] at the surface, [x, y] at the wall]`` of the centre line, m."""
+    normal, s_surf = _line_geometry(ds, radius, time, angle)
+    return np.array([s_surf * normal, radius * normal])
+
+
+def _bilinear(c, x, y, px, py):
+    """Bilinear interpolation of the cell-centre field ``c`` at points; NaN next to no material.
+
+    Fractional indices within 1e-9 of an integer are snapped to it, so a point on a row or
+    column of centres uses that row or column only (its empty neighbour gets weight 0).
+    """
+    def index(p, axis):
+        f = (p - axis[0]) / (axis[1] - axis[0])
+        r = np.round(f)
+        return np.where(np.abs(f - r) < 1e-9, r, f)
+
+    fi, fj = index(px, x), index(py, y)
+    i = np.clip(np.floor(fi).astype(int), 0, x.size - 2)
+    j = np.clip(np.floor(fj).astype(int), 0, y.size - 2)
+    wx, wy = fi - i, fj - j
+    out = np.zeros(px.shape)
+    for dj, di, w in ((0, 0, (1 - wx) * (1 - wy)), (0, 1, wx * (1 - wy)),
+                      (1, 0, (1 - wx) * wy), (1, 1, wx * wy)):
+        out += np.where(w > 0, w * c[j + dj, i + di], 0.0)
+    outside = (fi < 0) | (fi > x.size - 1) | (fj < 0) | (fj > y.size - 1)
+    out[outside] = np.nan
+    return out
 
 
 def read_reference(path: str | Path) -> tuple[np.ndarray, np.ndarray, str]:
