@@ -1,6 +1,9 @@
 # Bulk flow fields on the ADS grid, as contract NetCDF files results/<scene>/flow/fields.nc.
 # A scene's `flow.source` selects the rule that makes its file: `lens` (analytic thin-layer drum
 # field, here); `fem` (the FEM solve and its export, in mesh.smk / export.smk with the FEM solver).
+# A FEM rule writing the same path constrains `scene=_alternatives(scenes_with_flow_source("fem"))`
+# and exports on the ADS grid: [-R0, R0]^2 with ads.nx x ads.ny cells for the drum (axis at the
+# origin), so the segregation and figure rules read either source unchanged.
 # The flow rules take no segregation parameters, so editing D or S never reruns them.
 
 
