@@ -103,6 +103,9 @@ def main(argv=None) -> int:
     for r in rows:
         r["speedup_vs_numpy_paper_per_step"] = ref["ms_per_step"] / r["ms_per_step"]
         r["speedup_vs_numpy_paper_per_sim_s"] = r["sim_s_per_wall_s"] / ref["sim_s_per_wall_s"]
+        # CPU-time ratios are less disturbed by other jobs on a shared machine
+        r["cpu_speedup_vs_numpy_paper_per_sim_s"] = (
+            (r["dt_s"] / r["cpu_ms_per_step"]) / (ref["dt_s"] / ref["cpu_ms_per_step"]))
     if not args.no_steady:
         # one run from the well-mixed load, continued through tightening tolerances: the wall
         # time to each tolerance is cumulative
@@ -161,14 +164,15 @@ def main(argv=None) -> int:
           f"git {info['git_revision']}; grid {args.n}x{args.n}, "
           f"{rows[0]['material_cells']} material cells; set-up {setup:.2f} s")
     print(f"{'scheme':<24}{'ms/step':>10}{'CPU ms':>9}{'dt (ms)':>10}{'Mcell-upd/s':>13}"
-          f"{'sim s/wall s':>14}{'x numpy/step':>14}{'x numpy/sim s':>15}")
+          f"{'sim s/wall s':>14}{'x numpy/step':>14}{'x numpy/sim s':>15}{'(CPU)':>8}")
     for r in rows:
         if r["case"] == "throughput":
             print(f"{r['scheme']:<24}{r['ms_per_step']:>10.3f}{r['cpu_ms_per_step']:>9.3f}"
                   f"{1e3 * r['dt_s']:>10.4f}"
                   f"{r['cell_updates_per_s'] / 1e6:>13.1f}{r['sim_s_per_wall_s']:>14.4f}"
                   f"{r['speedup_vs_numpy_paper_per_step']:>14.1f}"
-                  f"{r['speedup_vs_numpy_paper_per_sim_s']:>15.1f}")
+                  f"{r['speedup_vs_numpy_paper_per_sim_s']:>15.1f}"
+                  f"{r['cpu_speedup_vs_numpy_paper_per_sim_s']:>8.1f}")
     for r in rows:
         if r["case"] == "drum-steady-implicit":
             diff = r.get("max_abs_diff_to_explicit")
