@@ -82,8 +82,8 @@ class HopperConfig:
     friction_eps_continuation: bool = True
     mesh_size: float = 0.005
     outlet_refine: float = 0.4
-    surface_points: int = 25
-    surface_scheme: str = "upwind"
+    surface_points: int = 33
+    surface_scheme: str = "central"
     step_height: float | None = None
     step_mass_fraction: float = 0.03
     stop_mass_fraction: float = 0.15
