@@ -203,3 +203,18 @@ def test_implicit_steady_solver_refuses_what_it_cannot_do(drum):
         _solve(drum, steady_solver="implicit", steady_tol=1e-3, scheme="liu-lax-wendroff")
     with pytest.raises(ParameterError, match="steady_solver"):
         _solve(drum, steady_solver="newton", steady_tol=1e-3)
+
+
+def test_implicit_steady_solver_axisymmetric_conserves_and_agrees():
+    """Axisymmetric sheared cylinder: implicit and explicit steady states agree and the totals of
+    both species are unchanged to round-off (r-weighted volumes make the linear solve the
+    least well conditioned of the tested cases)."""
+    flow = analytic.sheared_layer(height=0.01, length=0.01, shear_rate=10.0, nx=12, ny=12,
+                                  geometry="axisymmetric", periodic_x=False)
+    kw = {"diffusivity": 1e-6, "percolation_length": 0.5e-3, "initial_fines": 0.4,
+          "t_end": 500.0, "steady_tol": 1e-6}
+    a, b = ads.solve(flow, **kw), ads.solve(flow, steady_solver="implicit", **kw)
+    assert np.nanmax(np.abs(a["concentration_small"].values[-1]
+                            - b["concentration_small"].values[-1])) < 1e-5
+    assert abs(b.attrs["fines_relative_change"]) < 1e-12
+    assert abs(b.attrs["large_relative_change"]) < 1e-12

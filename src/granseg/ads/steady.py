@@ -11,8 +11,9 @@ with ``J1`` the Jacobian of the *first-order* (upwind, two-point percolation, ce
 residual, a sparse 5-point matrix factorised by SuperLU (defect correction: the converged state
 is the steady state of the scheme's own, second-order residual). Every column of ``J1`` sums to
 zero (each face flux enters its two cells with opposite signs) and ``dtau`` is uniform, so
-``sum m delta = sum R = 0``: the amounts of fines and large particles are conserved to round-off
-at every iteration. ``theta <= 1`` is one number per iteration chosen so that ``c`` stays within
+``sum m delta = sum R = 0``: the amounts of fines and large particles are conserved at every
+iteration (the linear solver's round-off in ``sum m delta`` is removed with weights
+``c (1 - c)``). ``theta <= 1`` is one number per iteration chosen so that ``c`` stays within
 [0, 1] (no clipping). ``dtau`` starts at ``DTAU0`` explicit stability limits and follows
 switched evolution relaxation, ``dtau <- dtau min(2, |R|_prev / |R|)`` (Mulder & van Leer 1985,
 J. Comput. Phys. 59, 232). Iterations stop when ``max |R / m|`` (the same max norm of ``dc/dt``
@@ -111,6 +112,12 @@ def pseudo_transient(stepper, c: np.ndarray, *, tol: float, progress=None) -> di
         delta = spla.splu(A).solve(R)
         delta[np.abs(delta) < 1e-15] = 0.0  # round-off must not pin theta at a bound
         ca = c[act]
+        # the linear solve's round-off (large dtau, r-weighted volumes) would let the total drift:
+        # remove sum m delta with weights c (1 - c), which vanish at the bounds 0 and 1
+        w = ca * (1.0 - ca)
+        mw = float(np.sum(m * w))
+        if mw > 0:
+            delta -= w * (float(np.sum(m * delta)) / mw)
         with np.errstate(divide="ignore", invalid="ignore"):
             room = np.where(delta > 0, (1.0 - ca) / delta, np.where(delta < 0, -ca / delta, np.inf))
         theta = min(1.0, 0.95 * float(np.min(room, initial=np.inf)))
