@@ -83,7 +83,7 @@ class HopperConfig:
     mesh_size: float = 0.005
     outlet_refine: float = 0.4
     surface_points: int = 33
-    surface_scheme: str = "central"
+    surface_scheme: str = "upwind"
     step_height: float | None = None
     step_mass_fraction: float = 0.03
     stop_mass_fraction: float = 0.15
