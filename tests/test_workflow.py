@@ -56,7 +56,8 @@ def test_dry_run_of_test_config_plans_the_whole_dag(workdir):
     jobs = planned(workdir, "--configfile", "config/test.yaml")
     assert jobs == {
         "generate_flow_field": 1, "generate_flow_field_on_grid": 1, "solve_segregation": 4,
-        "compare_ads_grids": 1, "tabulate_drum_runs": 1, "run_ads_verification": 1, "plot_ads_verification": 1,
+        "compare_ads_grids": 1, "tabulate_drum_runs": 1, "run_ads_verification": 1,
+        "plot_ads_verification": 1,
         "plot_figure_05": 1, "plot_figure_06": 1, "plot_figure_07": 1, "all": 1,
     }
 
