@@ -88,9 +88,20 @@ class LaxWendroffScheme:
 
     uses_projection = False
 
-    def __init__(self, name, *, backend: str, description: str = ""):
+    def __init__(self, name, *, backend: str, description: str = "",
+                 percolation_form: str = "chain"):
         self.name, self.backend, self.description = name, backend, description
         self.kernel = kernels.lw_step if backend == "numba" else lw_step_numpy
+        if percolation_form not in ("chain", "flux") or (
+                percolation_form == "flux" and backend != "numba"):
+            raise ParameterError(
+                f"percolation_form must be 'chain' (eqs. 18-20) or 'flux' (numba backend), "
+                f"got {percolation_form!r}"
+            )
+        #: ``"chain"``: eqs. (18)-(20) as published; ``"flux"``: the labelled variant reading of
+        #: "zero segregation flux on the boundary" as a central difference of the flux
+        #: ``|Delta_y v_x| c (1 - c)``, zero at boundary nodes (see kernels.lw_step_counted)
+        self.percolation_form = percolation_form
 
     def __repr__(self):
         return f"<ADS scheme {self.name!r}: {self.description}>"
@@ -148,7 +159,13 @@ DEFAULT_SCHEME = "muscl-vanleer"
 
 
 def get(name: str):
-    """The scheme registered as ``name``; :class:`ParameterError` naming the choices if unknown."""
+    """The scheme registered as ``name``; :class:`ParameterError` naming the choices if unknown.
+
+    A scheme object (anything with ``prepare``) is returned as it is, so studies can run
+    unregistered variants.
+    """
+    if hasattr(name, "prepare"):
+        return name
     try:
         return SCHEMES[name]
     except (KeyError, TypeError):

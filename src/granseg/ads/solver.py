@@ -25,6 +25,7 @@ import xarray as xr
 
 from .. import io, metadata
 from ..errors import ContractError, ParameterError, StabilityError
+from . import kernels
 from . import schemes as _schemes
 from .grid import SHEAR_DEFINITIONS, Grid, Projector
 from .stepping import Problem, march
@@ -444,7 +445,7 @@ def solve(
         package_version=metadata.__version__, git_revision=metadata.git_revision(),
         wall_time_s=round(wall, 3), steady_solver=steady_solver,
         steady_iterations=implicit.get("iterations", "none"),
-        steady_final_rate_per_s=implicit.get("rate", "none"), **diag,
+        steady_final_rate_per_s=implicit.get("rate", "none"), **diag, **_clip_attrs(stepper),
     )
     ds = xr.Dataset(
         {"concentration_small": (("time", "y", "x"), conc, metadata.attrs("concentration_small"))},
@@ -466,6 +467,15 @@ def solve(
         ds["discharged_fines_fraction"] = ("time", fines,
                                            metadata.attrs("discharged_fines_fraction"))
     return ds
+
+
+def _clip_attrs(stepper) -> dict:
+    """Clipping counts of the paper's scheme (numba backend), for the output attributes."""
+    if not hasattr(stepper, "clipped_low") or stepper.scheme.kernel is not kernels.lw_step:
+        return {}
+    return {"clipped_nodes_below_0": int(stepper.clipped_low),
+            "clipped_nodes_above_1": int(stepper.clipped_high),
+            "clipped_steps": int(stepper.clipped_steps)}
 
 
 def material_box(flow: io.FlowField, threshold: float) -> tuple[slice, slice]:

@@ -80,6 +80,9 @@ def _cell_sum(grid: Grid, fx: np.ndarray, fy: np.ndarray) -> np.ndarray:
 class FVStepper:
     """Stepper of a :class:`~granseg.ads.schemes.FiniteVolumeScheme`."""
 
+    #: bounded without clipping: :func:`march` checks [0, 1] after every step
+    check_bounds = True
+
     def __init__(self, scheme, p: Problem):
         self.scheme, self.p = scheme, p
         g = p.grid
@@ -139,6 +142,8 @@ class FVVariableStepper(FVStepper):
     the vessel plus discharged stay equal to the initial amounts to round-off. ``discharged_m``,
     ``discharged_q`` accumulate the volumes that left through outlet cells.
     """
+
+    check_bounds = False  # c = q / m in nearly empty cells is not covered by the bound
 
     def __init__(self, scheme, p: Problem):
         super().__init__(scheme, p)
@@ -222,16 +227,25 @@ class LWStepper:
         self.dt_limit = min(dts)
         self.bound = bound
         self.out = np.empty(g.shape)
+        #: clipping diagnostics (numba backend): nodes put below 0 / above 1 by eq. (6), summed
+        #: over steps, and the number of steps that needed any clipping
+        self.clipped_low = self.clipped_high = self.clipped_steps = 0
+        self.flux_form = getattr(scheme, "percolation_form", "chain") == "flux"
 
     def step(self, c: np.ndarray, t: float, dt: float) -> float:
         p, g = self.p, self.p.grid
         vx, vy = p.at(p.vx, t), p.at(p.vy, t)
         A1, B1 = p.at(self.A1, t), p.at(self.B1, t)
-        change = self.scheme.kernel(
-            c, self.interior, vx * (dt / g.dx), vy * (dt / g.dy), p.D * dt / g.dx**2,
-            p.D * dt / g.dy**2, A1, B1, p.S * dt, g.dy, g.periodic_x, self.bi, self.bj,
-            self.si, self.sj, p.active, self.out,
-        )
+        args = (c, self.interior, vx * (dt / g.dx), vy * (dt / g.dy), p.D * dt / g.dx**2,
+                p.D * dt / g.dy**2, A1, B1, p.S * dt, g.dy, g.periodic_x, self.bi, self.bj,
+                self.si, self.sj, p.active, self.out)
+        if self.scheme.kernel is kernels.lw_step:
+            change, low, high = kernels.lw_step_counted(*args, self.flux_form)
+            self.clipped_low += low
+            self.clipped_high += high
+            self.clipped_steps += (low + high) > 0
+        else:
+            change = self.scheme.kernel(*args)
         c[...] = self.out
         return change / dt if np.isfinite(change) else float("nan")
 
@@ -274,13 +288,30 @@ def _lw_nodes(act: np.ndarray, periodic: bool):
     return interior, arr
 
 
+#: Tolerance of the boundedness check of schemes that are bounded without clipping.
+BOUNDS_TOL = 1e-9
+
+
+def _likely_cause(stepper, h: float) -> str:
+    limit = getattr(stepper, "dt_limit", np.inf)
+    if h > limit * (1 + 1e-12):
+        return (f"likely cause: the step dt={h:.3g} s is {h / limit:.3g} times the stability "
+                f"limit {limit:.3g} s ({stepper.bound}); use the automatic step")
+    return (f"the step dt={h:.3g} s is within the stability limit {limit:.3g} s, so the likely "
+            "cause is the input: non-finite or extreme velocities, D or S in the flow problem")
+
+
 def march(stepper, c: np.ndarray, *, t0: float, t_end: float, dt: float, stops):
     """Advance ``c`` in place from ``t0`` to ``t_end`` with steps of at most ``dt`` (s).
 
     Steps are shortened to land exactly on each time in ``stops`` (sorted). Yields
     ``(t, steps, rate)`` after every step, ``rate = max |dc/dt|`` (1/s). A non-finite state
-    raises :class:`StabilityError`.
+    raises :class:`StabilityError`, and so does, for steppers with ``check_bounds`` (schemes
+    bounded without clipping), a concentration outside ``[0, 1]`` by more than
+    :data:`BOUNDS_TOL`; both messages name the likely cause (a step above the stability limit,
+    or the input).
     """
+    check = getattr(stepper, "check_bounds", False)
     t, n = t0, 0
     stops = [s for s in stops if s > t0]
     k = 0
@@ -296,6 +327,14 @@ def march(stepper, c: np.ndarray, *, t0: float, t_end: float, dt: float, stops):
         t = target if h == target - t else t + h
         if not np.isfinite(rate):
             raise StabilityError(
-                f"non-finite concentration at t={t:.6g} s after {n} steps (dt={h:.3g} s)"
+                f"non-finite concentration at t={t:.6g} s after {n} steps (dt={h:.3g} s); "
+                + _likely_cause(stepper, h)
             )
+        if check:
+            lo, hi = float(c.min()), float(c.max())
+            if lo < -BOUNDS_TOL or hi > 1 + BOUNDS_TOL:
+                raise StabilityError(
+                    f"concentration left [0, 1] (min {lo:.3g}, max {hi:.3g}) at t={t:.6g} s "
+                    f"after {n} steps; " + _likely_cause(stepper, h)
+                )
         yield t, n, rate

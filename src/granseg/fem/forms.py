@@ -363,6 +363,12 @@ class PlanarFlow:
             self.F_scale = max(float(np.linalg.norm(R[: self.nu][self.free[: self.nu]])), 1e-300)
         res = self._norm(R, u_scale)
         hist = [res]
+        if not np.isfinite(res):
+            err = ConvergenceError(
+                f"Newton start residual not finite ({res!r}; likely cause: a non-finite initial "
+                f"velocity or pressure); residuals {_fmt(hist)}")
+            err.history = hist
+            raise err
         it = 0
         free = self.free
         while res > tol and it < max_iter:
@@ -371,8 +377,12 @@ class PlanarFlow:
             Jf = J[free][:, free]
             dx[free] = -_solve(Jf, R[free])
             if not np.all(np.isfinite(dx)):
-                raise ConvergenceError(f"Newton step not finite at iteration {it}; "
-                                       f"residuals {_fmt(hist)}", )
+                err = ConvergenceError(
+                    f"Newton step not finite at iteration {it} (singular or non-finite "
+                    f"Jacobian; likely cause: a non-finite state or a vanishing viscosity); "
+                    f"residuals {_fmt(hist)}")
+                err.history = hist
+                raise err
             step = 1.0
             best = None
             for _ in range(line_search + 1):
@@ -389,6 +399,13 @@ class PlanarFlow:
             R, J = self.residual_and_jacobian(u, p)
             res = self._norm(R, u_scale)
             hist.append(res)
+            if not np.isfinite(res):
+                err = ConvergenceError(
+                    f"Newton residual not finite at iteration {it} (likely cause: the state "
+                    f"overflowed; try a larger regularisation or viscosity floor); residuals "
+                    f"{_fmt(hist)}")
+                err.history = hist
+                raise err
             if verbose:
                 print(f"  newton {it}: residual {res:.3e} step {step:g}")
         out = NewtonResult(u, p, it, hist, time.perf_counter() - t0)
