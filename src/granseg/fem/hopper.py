@@ -87,7 +87,7 @@ class HopperConfig:
     step_height: float | None = None
     step_mass_fraction: float = 0.03
     stop_mass_fraction: float = 0.15
-    max_stages: int = 200
+    max_stages: int = 400
     steady_window: tuple[float, float] = (0.1, 0.5)
     grid_dx: float = 1e-3
     export_samples: int = 60
@@ -363,6 +363,9 @@ def _advance_surface(cfg: HopperConfig, surf: np.ndarray, vel: np.ndarray, dt: f
     g = cfg.geometry
     r, h = surf[:, 0], surf[:, 1]
     h_new = h + dt * surface_rate(surf, vel, cfg.surface_scheme)
+    # the axis point has no upwind side; a symmetric surface is h ≈ a + c r² near r = 0, so
+    # take it from its two neighbours (without this a one-point needle grows on the axis)
+    h_new[0] = (4.0 * h_new[1] - h_new[2]) / 3.0
     zw = g.wall_height(r)
     f = h_new - zw
     if f[-1] <= 0:
