@@ -18,10 +18,13 @@ include: "workflow/rules/common.smk"
 wildcard_constraints:
     scene=_alternatives(config["scenes"]),
     run=_alternatives(DRUM_RUNS),
-    grid=_alternatives([gconfig.grid_label(f) for f in GRID_FACTORS if f != 1.0]),
+    grid=_alternatives(SCALED_GRIDS),
 
 
+include: "workflow/rules/mesh.smk"
 include: "workflow/rules/flow.smk"
+include: "workflow/rules/export.smk"
+include: "workflow/rules/fem_figures.smk"
 include: "workflow/rules/segregation.smk"
 include: "workflow/rules/convergence.smk"
 include: "workflow/rules/figures.smk"

@@ -34,28 +34,47 @@ scenes:
       percolation_length: 0.29e-3  # m, S = 0.29 mm [paper, from Schlick et al.]
       initial_fines: 0.5         # 1, well-mixed c_s = 0.5 at t = 0 [paper]
     flow:
-      # Where the drum's bulk velocity comes from. `lens`: the analytic thin-layer field
-      # (granseg.flows.analytic.lens_drum) [derived]; `fem`: the FEM solution exported on the ADS
-      # grid (rules in workflow/rules/mesh.smk, flow.smk, export.smk, added with the FEM solver).
-      source: lens
+      # Where the drum's bulk velocity comes from. `fem` (default, the paper's method): the FEM
+      # solution (granseg.fem.drum; rules generate_mesh, solve_flow, export_fields in
+      # workflow/rules/mesh.smk, flow.smk, export.smk) exported on the ADS grid; `lens`: the
+      # analytic thin-layer field (granseg.flows.analytic.lens_drum) [derived], kept as a
+      # cross-check. Fig. 4 compares the two.
+      source: fem
       lens:
         delta0: 14.8e-3          # m, maximum flowing-layer thickness, DEM value [paper]
                                  #   (the paper's FEM gives 13.6 mm)
-      fem:                       # placeholders for the FEM work; not used while source = lens
-        mesh_levels: [0.004, 0.002, 0.001]  # m, target element sizes of the mesh study
+      fem:
+        rheology: drucker_prager  # drucker_prager (Mohr-Coulomb matched, mu = sin phi) or mu_i
+        size_surface: 0.003      # m, element size in the flowing layer of the run that feeds the
+                                 #   ADS (1389 triangles, about 2 min on 2 cores [measured])
+        warm_start_size: 0.006   # m, first solve on this coarser mesh, start from its surface;
+                                 #   null = no warm start
         regularisation: 0.03     # s-1, lambda in eta = mu p / sqrt(|D|^2 + lambda^2)
                                  #   (converged answers need lambda <= 0.03 s-1 [measured])
+        viscosity_min: 0.1       # Pa s, viscosity floor eta_min. A model choice, not only
+                                 #   numerics: it sets the layer thickness delta0 (3 mm mesh:
+                                 #   13.0 mm at 0.05 Pa s, 14.4 mm at 0.1 Pa s; about 11 mm as
+                                 #   eta_min -> 0 [measured]). Recorded in every FEM output.
+        mesh_levels: [0.006, 0.0045, 0.003, 0.0025]  # m, size_surface of the Table 1 mesh
+                                 #   study (about 6.5 min in total on 2 cores [measured])
+        table1_points: 10        # stations along the free surface of the Table 1 metric [paper]
     ads:                         # ADS grid and time integration
-      nx: 240                    # cells across the drum diameter, x in [-R0, R0] (along the surface)
-      ny: 240                    # cells across the drum diameter, y in [-R0, R0]; the material
-                                 #   fills y < 0 (free surface at y = 0)
+      nx: 500                    # cells across the drum diameter, x in [-R0, R0]; 500 x 500 is
+      ny: 500                    #   the paper's ~250,000 nodes [paper]; y in [-R0, R0]
       scheme: null               # null = granseg.ads.DEFAULT_SCHEME; a name picks another scheme
       dt: null                   # s; null = the solver's stable step
       t_end: 60.0                # s, simulated time (about 7 drum revolutions)
-      steady_tol: null           # 1 s-1; stop early once max |dc/dt| < steady_tol; null = run to t_end
+      steady_tol: 1.0e-3         # 1 s-1; steady once max |dc/dt| < steady_tol; null = run to t_end
+      steady_solver: implicit    # steady runs (Fig. 6, Fig. 7 sweeps, grid study): `implicit` =
+                                 #   pseudo-transient solve of the scheme's steady state
+                                 #   (granseg.ads.steady; ~17 s at 500 x 500, within 7.8e-4 of
+                                 #   time stepping [measured]); `explicit` = march in time.
+                                 #   The Fig. 5 run is always time-stepped (figures below).
     figures:
       snapshot_times: [0.0, 2.0, 4.0, 8.0, 12.0]  # s, Fig. 5 panels. The paper shows several
                                  #   times ending at 12 s; the other instants are [assumed]
+      snapshot_grid_factor: 0.5  # 1, Fig. 5's time-stepped run on ads.nx, ads.ny scaled by this
+                                 #   (250 x 250), simulated to the last snapshot time
     sweeps:                      # Fig. 7 parameter study: each list is run with the other
                                  #   parameter at its value above. The paper's values are not in
                                  #   its text: factors of 1/4 .. 2 around Table values [assumed]

@@ -3,6 +3,11 @@
 # a few seconds of simulated time, two-point sweeps, the quick verification set.
 scenes:
   drum:
+    flow:
+      fem:
+        size_surface: 0.008      # m, one coarse FEM mesh
+        warm_start_size: null    # m, no coarse first solve
+        mesh_levels: [0.008, 0.006]  # m, a 2-level Table 1
     ads:
       nx: 48                     # cells across the drum diameter, along x
       ny: 48                     # cells across the drum diameter, along y

@@ -78,6 +78,12 @@ def check_consistency(cfg: dict) -> None:
             f"config scenes.drum.figures.snapshot_times: {late[0]!r} s is after "
             f"scenes.drum.ads.t_end = {t_end!r} s"
         )
+    ads = drum["ads"]
+    if ads.get("steady_solver") == "implicit" and ads.get("steady_tol") is None:
+        raise ParameterError(
+            "config scenes.drum.ads.steady_solver: 'implicit' needs scenes.drum.ads.steady_tol "
+            "(1/s), got null"
+        )
     d = drum["particles"]
     if d["d_small"] >= d["d_large"]:
         raise ParameterError(
@@ -111,25 +117,38 @@ def grid_label(grid_factor: float) -> str:
 
 
 def drum_runs(cfg: dict) -> dict[str, dict]:
-    """All drum ADS runs by label: the baseline, the Fig. 7 sweeps and the grid study.
+    """All drum ADS runs by label: the baseline, the Fig. 7 sweeps, the grid study, Fig. 5.
 
-    Each value holds ``diffusivity`` (m2 s-1), ``percolation_length`` (m), ``grid_factor`` and the
-    roles the run plays (``baseline``, ``sweep_D``, ``sweep_S``, ``grid``). A run that appears in
-    several roles (the baseline is usually in both sweeps) is computed once.
+    Each value holds ``diffusivity`` (m2 s-1), ``percolation_length`` (m), ``grid_factor``,
+    ``steady_solver`` (``explicit`` or ``implicit``, see ``ads.steady_solver``), ``snapshot_run``
+    (True for a separate time-stepped Fig. 5 run) and the roles the
+    run plays (``baseline``, ``sweep_D``, ``sweep_S``, ``grid``, ``snapshots``). A run that
+    appears in several roles (the baseline is usually in both sweeps) is computed once. The Fig. 5
+    run (``snapshots``) must be time-stepped: it is the baseline itself when the steady runs are
+    time-stepped on the main grid, otherwise a separate run labelled ``..._transient`` on the
+    grid scaled by ``figures.snapshot_grid_factor``.
     """
     drum = cfg["scenes"]["drum"]
     D0 = drum["segregation"]["diffusivity"]
     S0 = drum["segregation"]["percolation_length"]
+    solver = drum["ads"].get("steady_solver", "explicit")
+    f_snap = float(drum["figures"].get("snapshot_grid_factor", 1.0))
     entries = [(D0, S0, 1.0, "baseline")]
     entries += [(D, S0, 1.0, "sweep_D") for D in drum["sweeps"]["diffusivity"]]
     entries += [(D0, S, 1.0, "sweep_S") for S in drum["sweeps"]["percolation_length"]]
     entries += [(D0, S0, f, "grid") for f in drum["convergence"]["grid_factors"]]
+    entries += [(D0, S0, f_snap, "snapshots")]
+    separate = solver != "explicit" or f_snap != 1.0
     runs: dict[str, dict] = {}
     for D, S, f, role in entries:
         label = run_label(D, S, f)
+        transient = role == "snapshots" and separate
+        if transient:
+            label += "_transient"
         run = runs.setdefault(
             label,
             {"diffusivity": float(D), "percolation_length": float(S), "grid_factor": float(f),
+             "steady_solver": "explicit" if transient else solver, "snapshot_run": transient,
              "roles": []},
         )
         if role not in run["roles"]:
@@ -151,6 +170,28 @@ def output_times(drum: dict) -> list[float]:
     """Output instants of a drum run: the Fig. 5 snapshot times and ``t_end``, sorted, in s."""
     times = {float(t) for t in drum["figures"]["snapshot_times"]}
     return sorted(times | {float(drum["ads"]["t_end"])})
+
+
+def run_settings(drum: dict, run: dict) -> dict:
+    """Time integration of one drum run (from :func:`drum_runs`): ``t_end`` (s),
+    ``output_times`` (s), ``steady_tol`` (1/s or None) and ``steady_solver``.
+
+    The separate Fig. 5 run marches to the last snapshot time with no steady stop; an implicit
+    steady run stores the initial state and the steady state (labelled ``t_end``); an explicit run
+    stores the snapshot times and ``t_end`` and may stop once steady.
+    """
+    ads = drum["ads"]
+    if run.get("snapshot_run"):
+        t_end = float(max(drum["figures"]["snapshot_times"]))
+        times = sorted({float(t) for t in drum["figures"]["snapshot_times"]} | {t_end})
+        return {"t_end": t_end, "output_times": times, "steady_tol": None,
+                "steady_solver": "explicit"}
+    if run["steady_solver"] == "implicit":
+        t_end = float(ads["t_end"])
+        return {"t_end": t_end, "output_times": [0.0, t_end], "steady_tol": ads["steady_tol"],
+                "steady_solver": "implicit"}
+    return {"t_end": float(ads["t_end"]), "output_times": output_times(drum),
+            "steady_tol": ads.get("steady_tol"), "steady_solver": "explicit"}
 
 
 # --------------------------------------------------------------------------------------------

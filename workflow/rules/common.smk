@@ -15,6 +15,10 @@ SWEEP_D = gconfig.runs_with_role(DRUM_RUNS, "sweep_D")
 SWEEP_S = gconfig.runs_with_role(DRUM_RUNS, "sweep_S")
 GRID_RUNS = gconfig.runs_with_role(DRUM_RUNS, "grid")
 GRID_FACTORS = [DRUM_RUNS[r]["grid_factor"] for r in GRID_RUNS]
+SNAPSHOT_RUN = gconfig.runs_with_role(DRUM_RUNS, "snapshots")[0]
+# every scaled ADS grid some drum run reads a flow field on (grid study, Fig. 5 run)
+SCALED_GRIDS = sorted({gconfig.grid_label(r["grid_factor"]) for r in DRUM_RUNS.values()
+                       if r["grid_factor"] != 1.0})
 FIGURE_FORMATS = ["png", "pdf"]
 
 
@@ -75,6 +79,7 @@ def all_targets():
         + figure("fig06")
         + figure("fig07")
         + figure("verification_ads")
-        + ["results/verification/ads.csv", "results/tables/table5.csv"]
-        + ["results/tables/table6.csv"]
+        + ["results/verification/ads.csv", "results/tables/ads_grid_study.csv"]
+        + ["results/tables/drum_runs.csv"]
+        + fem_targets()
     )

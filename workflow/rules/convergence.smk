@@ -56,13 +56,13 @@ rule generate_flow_field_on_grid:
 
 rule compare_ads_grids:
     message:
-        "Grid dependence of the drum centre-line profile"
+        "ADS grid study: grid dependence of the drum centre-line profile"
     input:
         concentration=concentration(GRID_RUNS),
         code=package_code("plotting/profiles.py"),
     output:
-        table=report("results/tables/table5.csv", caption="../report/table5.rst", category="Drum"),
-        record="results/tables/table5.yaml",
+        table=report("results/tables/ads_grid_study.csv", caption="../report/ads_grid_study.rst", category="Drum"),
+        record="results/tables/ads_grid_study.yaml",
     params:
         runs=GRID_RUNS,
         grid_factors=GRID_FACTORS,

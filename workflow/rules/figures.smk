@@ -6,7 +6,7 @@ rule plot_figure_05:
     message:
         "Fig. 5: drum concentration snapshots"
     input:
-        concentration=concentration([BASELINE]),
+        concentration=concentration([SNAPSHOT_RUN]),
         code=package_code("plotting"),
     output:
         png=report("results/figures/fig05.png", caption="../report/fig05.rst", category="Drum"),

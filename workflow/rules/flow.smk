@@ -1,10 +1,10 @@
 # Bulk flow fields on the ADS grid, as contract NetCDF files results/<scene>/flow/fields.nc.
 # A scene's `flow.source` selects the rule that makes its file: `lens` (analytic thin-layer drum
-# field, here); `fem` (the FEM solve and its export, in mesh.smk / export.smk with the FEM solver).
-# A FEM rule writing the same path constrains `scene=_alternatives(scenes_with_flow_source("fem"))`
-# and exports on the ADS grid: [-R0, R0]^2 with ads.nx x ads.ny cells for the drum (axis at the
-# origin), so the segregation and figure rules read either source unchanged.
-# The flow rules take no segregation parameters, so editing D or S never reruns them.
+# field, generate_flow_field here); `fem` (solve_flow here, from the mesh of generate_mesh in
+# mesh.smk, then export_fields in export.smk onto the ADS grid: [-R0, R0]^2 with ads.nx x ads.ny
+# cells for the drum, axis at the origin, lab frame with the computed inclined surface), so the
+# segregation and figure rules read either source unchanged.
+# The flow rules take no segregation or ADS parameters, so editing D or S never reruns them.
 
 
 rule generate_flow_field:
@@ -33,3 +33,36 @@ rule generate_flow_field:
         runtime=5,
     script:
         "../scripts/generate_flow_field.py"
+
+
+rule solve_flow:
+    message:
+        "FEM flow of {wildcards.scene} (steady, computed free surface)"
+    input:
+        mesh="results/{scene}/mesh/mesh.json",
+        code=package_code(*FEM_DRUM_CODE, "io.py"),
+    output:
+        native="results/{scene}/flow/native.vtu",
+        summary=report(
+            "results/{scene}/flow/summary.json",
+            caption="../report/flow_summary_json.rst",
+            category="FEM flow",
+        ),
+        profile="results/{scene}/flow/surface_velocity.csv",
+        record="results/{scene}/flow/solve_flow.yaml",
+    params:
+        scene=lambda w: fem_scene_inputs(w.scene),
+        overrides=lambda w: fem_overrides(w.scene),
+        delta0_reference=lambda w: config["scenes"][w.scene]["flow"]["lens"]["delta0"],
+    wildcard_constraints:
+        scene=_alternatives(fem_scenes()),
+    log:
+        "results/{scene}/logs/solve_flow.log",
+    benchmark:
+        "results/{scene}/benchmarks/solve_flow.tsv"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=20,
+    script:
+        "../scripts/solve_flow.py"

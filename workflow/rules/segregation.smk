@@ -1,6 +1,7 @@
 # ADS solves in a flow field: results/drum/segregation/<run>/concentration.nc, one per run of the
-# run table (baseline, Fig. 7 sweeps, grid study). A run's label encodes D (mm2/s) and S (mm), so
-# a new sweep value is a new run and earlier runs stay cached.
+# run table (baseline, Fig. 7 sweeps, grid study, the time-stepped Fig. 5 run). A run's label
+# encodes D (mm2/s) and S (mm), so a new sweep value is a new run and earlier runs stay cached.
+# Steady runs use ads.steady_solver (implicit by default); the Fig. 5 run marches in time.
 
 
 rule solve_segregation:
@@ -16,11 +17,12 @@ rule solve_segregation:
         diffusivity=lambda w: DRUM_RUNS[w.run]["diffusivity"],
         percolation_length=lambda w: DRUM_RUNS[w.run]["percolation_length"],
         initial_fines=DRUM["segregation"]["initial_fines"],
-        t_end=DRUM["ads"]["t_end"],
-        output_times=gconfig.output_times(DRUM),
+        t_end=lambda w: gconfig.run_settings(DRUM, DRUM_RUNS[w.run])["t_end"],
+        output_times=lambda w: gconfig.run_settings(DRUM, DRUM_RUNS[w.run])["output_times"],
         scheme=DRUM["ads"]["scheme"],
         dt=DRUM["ads"]["dt"],
-        steady_tol=DRUM["ads"]["steady_tol"],
+        steady_tol=lambda w: gconfig.run_settings(DRUM, DRUM_RUNS[w.run])["steady_tol"],
+        steady_solver=lambda w: gconfig.run_settings(DRUM, DRUM_RUNS[w.run])["steady_solver"],
     log:
         "results/drum/logs/solve_segregation/{run}.log",
     benchmark:
@@ -35,13 +37,13 @@ rule solve_segregation:
 
 rule tabulate_drum_runs:
     message:
-        "Table 6: summary of the drum runs"
+        "Summary table of the drum runs"
     input:
         concentration=concentration(DRUM_RUNS),
         code=package_code("plotting/profiles.py"),
     output:
-        table=report("results/tables/table6.csv", caption="../report/table6.rst", category="Drum"),
-        record="results/tables/table6.yaml",
+        table=report("results/tables/drum_runs.csv", caption="../report/drum_runs.rst", category="Drum"),
+        record="results/tables/drum_runs.yaml",
     params:
         runs={r: {k: v for k, v in DRUM_RUNS[r].items() if k != "roles"} for r in DRUM_RUNS},
         radius=DRUM["geometry"]["radius"],

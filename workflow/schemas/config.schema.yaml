@@ -102,6 +102,45 @@ $defs:
         $ref: "#/$defs/positive"
         description: Strain-rate regularisation lambda of the plastic viscosity, s-1.
 
+  fem_drum:
+    type: object
+    description: FEM flow of the drum (granseg.fem.drum), used when flow.source is fem.
+    additionalProperties: false
+    required: [rheology, size_surface, regularisation, viscosity_min, mesh_levels]
+    properties:
+      rheology:
+        enum: [drucker_prager, mu_i]
+        description: Plastic rheology (Drucker-Prager matched to Mohr-Coulomb, or mu(I)).
+      size_surface:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.015
+        description: Element size in the flowing layer of the run exported to the ADS, m.
+      warm_start_size:
+        $ref: "#/$defs/nullable_positive"
+        default: null
+        description: Element size of a coarser first solve whose surface starts the run, m.
+      regularisation:
+        $ref: "#/$defs/positive"
+        description: Strain-rate regularisation lambda of the plastic viscosity, s-1.
+      viscosity_min:
+        $ref: "#/$defs/positive"
+        description: >-
+          Viscosity floor eta_min, Pa s. A model choice: it sets the flowing-layer thickness.
+      mesh_levels:
+        type: array
+        minItems: 2
+        items:
+          type: number
+          exclusiveMinimum: 0
+          maximum: 0.015
+        description: Element sizes size_surface of the Table 1 mesh study, m; at least two.
+      table1_points:
+        type: integer
+        minimum: 2
+        default: 10
+        description: Stations along the free surface of the Table 1 velocity difference.
+
   ads:
     type: object
     description: Grid and time integration of the advection-diffusion-segregation solve.
@@ -129,6 +168,12 @@ $defs:
         $ref: "#/$defs/nullable_positive"
         default: null
         description: Stop before t_end once max |dc/dt| falls below this, s-1; null runs to t_end.
+      steady_solver:
+        enum: [explicit, implicit]
+        default: explicit
+        description: >-
+          How steady runs reach the steady state: explicit time marching, or the implicit
+          pseudo-transient solve (needs steady_tol).
 
   segregation_drum:
     type: object
@@ -189,7 +234,7 @@ $defs:
               delta0:
                 $ref: "#/$defs/positive"
                 description: Maximum flowing-layer thickness at the drum centre, m.
-          fem: {$ref: "#/$defs/fem"}
+          fem: {$ref: "#/$defs/fem_drum"}
       ads: {$ref: "#/$defs/ads"}
       figures:
         type: object
@@ -202,6 +247,14 @@ $defs:
             minItems: 1
             items: {$ref: "#/$defs/nonnegative"}
             description: Times of the Fig. 5 snapshots, s (each at most ads.t_end).
+          snapshot_grid_factor:
+            type: number
+            exclusiveMinimum: 0
+            maximum: 8
+            default: 1.0
+            description: >-
+              Factor on ads.nx and ads.ny of the time-stepped Fig. 5 run, 1 (it runs to the last
+              snapshot time).
       sweeps:
         type: object
         description: Fig. 7 parameter sweeps, each with the other parameter at its baseline value.

@@ -1,4 +1,4 @@
-"""Table 5: grid dependence of the steady drum centre-line profile."""
+"""ADS grid study: grid dependence of the steady drum centre-line profile."""
 
 from granseg import config, io
 from granseg.plotting import profiles

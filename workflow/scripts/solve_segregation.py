@@ -6,7 +6,7 @@ from granseg import config
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 log = config.log_to(sm.log[0])
 p = dict(sm.params)
-options = {k: p[k] for k in ("scheme", "dt", "steady_tol") if p[k] is not None}
+options = {k: p[k] for k in ("scheme", "dt", "steady_tol", "steady_solver") if p[k] is not None}
 ads.run(
     sm.input.flow, sm.output.concentration, diffusivity=p["diffusivity"],
     percolation_length=p["percolation_length"], initial_fines=p["initial_fines"],

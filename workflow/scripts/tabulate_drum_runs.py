@@ -1,4 +1,4 @@
-"""Table 6: per drum run, D, S, grid and the key numbers of its steady centre-line profile."""
+"""Drum runs table: per run, D, S, grid and the key numbers of its steady centre-line profile."""
 
 from granseg import config, io
 from granseg.plotting import profiles

@@ -1,0 +1,157 @@
+"""Figures of the FEM flow: surface velocity (paper Fig. 4), mesh study (Table 1), run summary.
+
+The FEM drum flow (:mod:`granseg.fem.drum`) is a steady plane solution of the regularised
+viscoplastic equations with a computed free surface. These functions only draw what the pipeline
+has already computed and written (CSV and ``summary.json``); they compute nothing physical
+except the lens-model curves, which are the closed-form thin-layer surface speed
+``u_s(x) = omega L^2 / delta0^2 * delta0 sqrt(1 - x^2 / L^2)`` (``facts.md`` section 1).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+NO_DEM = "DEM surface velocity (Schlick et al. 2015): data not available"
+
+
+def read_surface_velocity(path) -> dict:
+    """Read the Fig. 4 CSV of :func:`granseg.fem.drum.write_figure4`.
+
+    Returns the columns as arrays (SI units) and the header values ``delta0_fem_m``,
+    ``delta0_reference_m`` and ``half_length_m`` (m).
+    """
+    lines = Path(path).read_text().splitlines()
+    head = {}
+    for item in lines[0].lstrip("# ").split(","):
+        key, value = item.strip().split("=")
+        head[key] = float(value)
+    rows = list(csv.DictReader(lines[1:]))
+    cols = {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+    return {**cols, **head}
+
+
+def figure_04(data: dict, eta_min: float):
+    """Streamwise surface velocity against streamwise position: FEM and the lens model.
+
+    Parameters
+    ----------
+    data : dict
+        From :func:`read_surface_velocity`.
+    eta_min : float
+        Viscosity floor of the FEM run, Pa s (stated on the figure: it sets delta0).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, ax = plt.subplots(figsize=(6.0, 4.0), layout="constrained")
+    x = data["x_m"] * 1e3
+    d_fem, d_ref = data["delta0_fem_m"] * 1e3, data["delta0_reference_m"] * 1e3
+    ax.plot(x, data["u_s_fem_m_s"], "o-", ms=3, label=f"FEM (delta0 = {d_fem:.1f} mm)")
+    ax.plot(x, data["u_s_lens_fem_delta0_m_s"], "--",
+            label=f"lens model, delta0 = {d_fem:.1f} mm (FEM)")
+    ax.plot(x, data["u_s_lens_reference_m_s"], ":",
+            label=f"lens model, delta0 = {d_ref:.1f} mm (DEM)")
+    ax.set_xlabel("streamwise position x (mm), 0 at the surface midpoint")
+    ax.set_ylabel("streamwise surface velocity (m/s)")
+    ax.set_ylim(bottom=0.0)
+    ax.set_title(f"Drum free-surface velocity (FEM eta_min = {eta_min:g} Pa s)", fontsize=10)
+    ax.legend(fontsize=8, loc="lower center")
+    ax.text(0.02, 0.98, NO_DEM, transform=ax.transAxes, va="top", fontsize=7, color="0.3")
+    return fig
+
+
+def read_table(path) -> list[dict]:
+    """Rows of a CSV as dicts of strings."""
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def table_figure(rows: list[dict], columns: list[tuple[str, str]], title: str):
+    """A table rendered as a figure (for the report).
+
+    Parameters
+    ----------
+    rows : list of dict
+        Table rows (values formatted as they are).
+    columns : list of (key, heading)
+        Which entries to show, with their column headings (units in the heading).
+    title : str
+        Figure title.
+    """
+    cells = [[str(r.get(k, "")) if r.get(k, "") != "" else "-" for k, _ in columns] for r in rows]
+    heads = [h for _, h in columns]
+    chars = [max(len(x) for x in [h] + [c[j] for c in cells]) + 2 for j, h in enumerate(heads)]
+    width = 0.075 * sum(chars) + 0.3
+    fig, ax = plt.subplots(figsize=(width, 0.3 * len(rows) + 0.9), layout="constrained")
+    ax.set_axis_off()
+    table = ax.table(cellText=cells, colLabels=heads, loc="center", cellLoc="center",
+                     colWidths=[c / sum(chars) for c in chars])
+    table.auto_set_font_size(False)
+    table.set_fontsize(8)
+    table.scale(1.0, 1.3)
+    ax.set_title(title, fontsize=9)
+    return fig
+
+
+def _fmt(v, spec):
+    return "" if v is None or v == "" else format(float(v), spec)
+
+
+def table_01_rows(rows: list[dict]) -> list[dict]:
+    """Table 1 rows formatted for :func:`table_figure` (sizes and delta0 in mm, difference in %)."""
+    out = []
+    for r in rows:
+        out.append({
+            "scene": r["scene"], "size": _fmt(float(r["size_surface_m"]) * 1e3, ".2f"),
+            "elements": r["elements"], "wall": _fmt(r["wall_time_s"], ".0f"),
+            "delta0": _fmt(float(r["delta0_m"]) * 1e3, ".2f"),
+            "diff": "" if r["difference_to_finer"] == "" else
+            _fmt(float(r["difference_to_finer"]) * 100, ".2f"),
+        })
+    return out
+
+
+TABLE_01_COLUMNS = [("scene", "scene"), ("size", "element size (mm)"), ("elements", "elements"),
+                    ("wall", "wall time (s)"), ("delta0", "delta0 (mm)"),
+                    ("diff", "diff. to finer (%)")]
+
+
+SUMMARY_KEYS = [
+    ("delta0_m", "max. flowing-layer thickness delta0", 1e3, "mm", ".2f"),
+    ("delta_centre_m", "layer thickness at the surface midpoint", 1e3, "mm", ".2f"),
+    ("repose_angle_deg", "dynamic angle of repose", 1.0, "deg", ".1f"),
+    ("kinematic_residual", "kinematic residual max|u.n| / max|u|", 100.0, "%", ".2f"),
+    ("area_error", "material area error", 100.0, "%", ".3f"),
+    ("peak_surface_speed_m_s", "peak surface speed", 1.0, "m/s", ".3f"),
+    ("centre_surface_speed_m_s", "surface speed at the midpoint", 1.0, "m/s", ".3f"),
+    ("elements", "elements (triangles)", 1.0, "1", ".0f"),
+    ("wall_time_s", "solver wall time", 1.0, "s", ".0f"),
+    ("newton_iterations_total", "Newton iterations (total)", 1.0, "1", ".0f"),
+    ("surface_steps", "free-surface steps", 1.0, "1", ".0f"),
+]
+
+
+def summary_rows(summary_path) -> list[dict]:
+    """The main figures of a drum ``summary.json`` as display rows (quantity, value, unit),
+    with the numerical parameters that set them (lambda, eta_min, element size)."""
+    s = json.loads(Path(summary_path).read_text())
+    rows = []
+    for key, name, scale, unit, spec in SUMMARY_KEYS:
+        if key in s and isinstance(s[key], int | float):
+            rows.append({"quantity": name, "value": format(s[key] * scale, spec), "unit": unit})
+    p = s.get("parameters", {})
+    for key, name, unit in (("regularisation", "regularisation lambda", "1/s"),
+                            ("viscosity_min", "viscosity floor eta_min (sets delta0)", "Pa s"),
+                            ("size_surface", "element size in the layer", "m")):
+        if key in p:
+            rows.append({"quantity": name, "value": format(float(p[key]), "g"), "unit": unit})
+    return rows
+
+
+SUMMARY_COLUMNS = [("quantity", "quantity"), ("value", "value"), ("unit", "unit")]

@@ -1,0 +1,67 @@
+# Export of a solved FEM flow onto ADS grids as contract files (linear interpolation on the P2
+# velocity's sub-triangles, as the paper): results/<scene>/flow/fields.nc on the main ADS grid
+# (ads.nx x ads.ny cells over [-R0, R0]^2), and results/<scene>/convergence/<grid>/fields.nc on the
+# scaled grids of the ADS grid study and the Fig. 5 run. Only the export reruns per grid: every
+# grid reads the same solve (native.vtu, summary.json).
+
+
+def ads_cell_size(scene, grid_factor=1.0):
+    """Square ADS cell size (m) of ``scene``'s grid scaled by ``grid_factor``."""
+    s = config["scenes"][scene]
+    nx, ny = gconfig.scaled_grid(s["ads"], grid_factor)
+    if nx != ny:
+        raise ValueError(f"config scenes.{scene}.ads: a FEM export needs nx == ny, got "
+                         f"{nx} x {ny}")
+    return 2.0 * s["geometry"]["radius"] / nx
+
+
+rule export_fields:
+    message:
+        "FEM flow of {wildcards.scene} on the ADS grid"
+    input:
+        native="results/{scene}/flow/native.vtu",
+        summary="results/{scene}/flow/summary.json",
+        code=package_code("fem/export.py", "fem/drum.py", "io.py"),
+    output:
+        flow="results/{scene}/flow/fields.nc",
+        record="results/{scene}/flow/fields.yaml",
+    params:
+        grid_spacing=lambda w: ads_cell_size(w.scene),
+    wildcard_constraints:
+        scene=_alternatives(fem_scenes()),
+    log:
+        "results/{scene}/logs/export_fields.log",
+    benchmark:
+        "results/{scene}/benchmarks/export_fields.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    script:
+        "../scripts/export_fields.py"
+
+
+rule export_fields_on_grid:
+    message:
+        "FEM flow of {wildcards.scene} on ADS grid {wildcards.grid}"
+    input:
+        native="results/{scene}/flow/native.vtu",
+        summary="results/{scene}/flow/summary.json",
+        code=package_code("fem/export.py", "fem/drum.py", "io.py"),
+    output:
+        flow="results/{scene}/convergence/{grid}/fields.nc",
+        record="results/{scene}/convergence/{grid}/fields.yaml",
+    params:
+        grid_spacing=lambda w: ads_cell_size(w.scene, float(w.grid[1:])),
+    wildcard_constraints:
+        scene=_alternatives(fem_scenes()),
+    log:
+        "results/{scene}/logs/export_fields_on_grid/{grid}.log",
+    benchmark:
+        "results/{scene}/benchmarks/export_fields_on_grid/{grid}.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    script:
+        "../scripts/export_fields.py"

@@ -1,0 +1,14 @@
+"""Fig. 4: streamwise surface velocity of the drum, FEM against the lens model."""
+
+from granseg import config
+from granseg.plotting import fem
+
+sm = snakemake  # noqa: F821 (injected by Snakemake)
+log = config.log_to(sm.log[0])
+data = fem.read_surface_velocity(sm.input.profile)
+fig = fem.figure_04(data, eta_min=sm.params.eta_min)
+for path in (sm.output.png, sm.output.pdf):
+    fig.savefig(path, dpi=sm.params.dpi)
+config.write_run_record(sm.output.record, params=dict(sm.params), inputs=[sm.input.profile],
+                        outputs=[sm.output.png, sm.output.pdf])
+log.info("Fig. 4 written")

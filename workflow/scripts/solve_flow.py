@@ -1,0 +1,21 @@
+"""Solve the steady FEM drum flow; write the native mesh + nodal fields, summary.json and the
+surface velocity profile of Fig. 4."""
+
+import json
+
+from granseg import config
+from granseg.fem import drum
+
+sm = snakemake  # noqa: F821 (injected by Snakemake)
+log = config.log_to(sm.log[0])
+p = dict(sm.params)
+params = drum.params_from_config(p["scene"], **p["overrides"])
+log.info("solving %s with %s", sm.wildcards.scene, params)
+sol = drum.solve_drum(params)
+summary = drum.write_outputs(sol, native_path=sm.output.native, summary_path=sm.output.summary)
+drum.write_figure4(sol, sm.output.profile, delta0_reference=p["delta0_reference"])
+config.write_run_record(sm.output.record, params=p, inputs=[sm.input.mesh],
+                        outputs=[sm.output.native, sm.output.summary, sm.output.profile])
+log.info("summary: %s", json.dumps({k: summary[k] for k in (
+    "delta0_m", "repose_angle_deg", "kinematic_residual", "area_error", "elements",
+    "wall_time_s")}))
