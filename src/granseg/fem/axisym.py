@@ -525,8 +525,8 @@ class AxisymFlow:
                 if step < min_step:
                     rep.steps.append(step)
                     du = np.max(np.abs(dx[: self.nu]))
-                    umax = max(np.max(np.abs(x[: self.nu])), 1e-300)
-                    rep.last_update = float(du / umax)
+                    umax = float(np.max(np.abs(x[: self.nu])))
+                    rep.last_update = du / umax if umax > 0 else float("inf")
                     if res < loose_tol and du < step_tol * umax:
                         # the residual cannot be reduced further along the Newton direction,
                         # but that correction no longer changes the velocity: converged in the
