@@ -52,6 +52,13 @@ def test_merge_is_snakemakes_merge():
         ("scenes.drum.ads.nx", 10.5, ["nx", "10.5", "integer"]),
         ("scenes.drum.sweeps.percolation_length", [0.29e-3, -1.0], ["percolation_length", "-1.0"]),
         ("scenes.drum.segregation.difusivity", 1e-6, ["difusivity"]),  # a typo is not ignored
+        ("scenes.drum.flow.fem.viscosity_min", -0.1, ["viscosity_min", "-0.1", "minimum"]),
+        ("scenes.drum.flow.fem.size_surface", 0.05, ["size_surface", "0.05", "maximum"]),
+        ("scenes.drum.flow.fem.rheology", "bingham", ["rheology", "bingham"]),
+        ("scenes.drum.flow.fem.mesh_levels", [0.003], ["mesh_levels", "0.003"]),
+        ("scenes.drum.flow.fem.eta_min", 0.1, ["eta_min"]),  # unknown FEM key
+        ("scenes.drum.ads.steady_solver", "newton", ["steady_solver", "newton"]),
+        ("scenes.drum.ads.steady_tol", None, ["steady_solver", "steady_tol", "null"]),
     ],
 )
 def test_bad_values_rejected_with_one_line_naming_them(path, value, words):
@@ -70,8 +77,29 @@ def test_snapshot_after_t_end_rejected():
 
 def test_run_table_deduplicates_and_labels_in_mm():
     runs = gconfig.drum_runs(gconfig.load(TEST))
-    assert list(runs) == ["D16.1_S0.29", "D8_S0.29", "D16.1_S0.58", "D16.1_S0.29_g0.5"]
+    assert list(runs) == ["D16.1_S0.29", "D8_S0.29", "D16.1_S0.58", "D16.1_S0.29_g0.5",
+                          "D16.1_S0.29_g0.5_transient"]
     assert set(runs["D16.1_S0.29"]["roles"]) == {"baseline", "sweep_D", "sweep_S", "grid"}
     assert runs["D8_S0.29"]["diffusivity"] == 8.0e-6
     assert runs["D16.1_S0.29_g0.5"]["grid_factor"] == 0.5
+
+
+def test_steady_runs_implicit_and_fig5_run_time_stepped():
+    cfg = gconfig.load(TEST)
+    drum = cfg["scenes"]["drum"]
+    runs = gconfig.drum_runs(cfg)
+    snap = runs["D16.1_S0.29_g0.5_transient"]
+    assert snap["roles"] == ["snapshots"]
+    fig5 = gconfig.run_settings(drum, snap)
+    assert fig5["steady_solver"] == "explicit" and fig5["steady_tol"] is None
+    assert fig5["t_end"] == max(drum["figures"]["snapshot_times"])
+    base = gconfig.run_settings(drum, runs["D16.1_S0.29"])
+    assert base["steady_solver"] == "implicit"
+    assert base["steady_tol"] == drum["ads"]["steady_tol"]
+    # with explicit steady runs on the main grid the baseline itself serves Fig. 5
+    cfg["scenes"]["drum"]["ads"]["steady_solver"] = "explicit"
+    cfg["scenes"]["drum"]["figures"]["snapshot_grid_factor"] = 1.0
+    runs = gconfig.drum_runs(cfg)
+    assert "snapshots" in runs["D16.1_S0.29"]["roles"]
+    assert not any(label.endswith("_transient") for label in runs)
     assert gconfig.scaled_grid({"nx": 48, "ny": 48}, 0.5) == (24, 24)

@@ -54,12 +54,24 @@ def write_config(workdir, name, override):
 
 def test_dry_run_of_test_config_plans_the_whole_dag(workdir):
     jobs = planned(workdir, "--configfile", "config/test.yaml")
-    assert jobs == {
-        "generate_flow_field": 1, "generate_flow_field_on_grid": 1, "solve_segregation": 4,
-        "compare_ads_grids": 1, "tabulate_drum_runs": 1, "run_ads_verification": 1,
-        "plot_ads_verification": 1,
-        "plot_figure_05": 1, "plot_figure_06": 1, "plot_figure_07": 1, "all": 1,
-    }
+    # the drum flow comes from the FEM (mesh, solve, export on the main and the scaled grid);
+    # five ADS runs: baseline, one sweep value each, the half grid, the time-stepped Fig. 5 run
+    fem = {"generate_mesh": 1, "solve_flow": 1, "export_fields": 1, "export_fields_on_grid": 1,
+           "tabulate_fem_mesh_study": 1, "plot_table_01": 1, "plot_flow_summary": 1,
+           "plot_figure_04": 1}
+    assert {k: v for k, v in jobs.items() if k in fem} == fem
+    assert "generate_flow_field" not in jobs and "generate_flow_field_on_grid" not in jobs
+    ads = {"solve_segregation": 5, "compare_ads_grids": 1, "tabulate_drum_runs": 1,
+           "plot_figure_05": 1, "plot_figure_06": 1, "plot_figure_07": 1, "all": 1}
+    assert {k: v for k, v in jobs.items() if k in ads} == ads
+
+
+def test_lens_source_plans_the_analytic_field_and_no_fem_job(workdir):
+    lens = write_config(workdir, "lens.yaml", {"scenes": {"drum": {"flow": {"source": "lens"}}}})
+    jobs = planned(workdir, "--configfile", "config/test.yaml", lens)
+    assert jobs["generate_flow_field"] == 1 and jobs["generate_flow_field_on_grid"] == 1
+    assert not {"generate_mesh", "solve_flow", "export_fields", "export_fields_on_grid",
+                "plot_figure_04", "tabulate_fem_mesh_study"} & set(jobs)
 
 
 def test_bad_config_stops_the_workflow_naming_the_value(workdir):
@@ -80,6 +92,7 @@ def test_missing_reference_file_stops_the_workflow(workdir):
 
 MICRO = {
     "scenes": {"drum": {
+        "flow": {"source": "lens"},
         "ads": {"nx": 16, "ny": 16, "t_end": 0.5},
         "figures": {"snapshot_times": [0.0, 0.5]},
         "sweeps": {"diffusivity": [16.1e-6], "percolation_length": [0.29e-3, 0.58e-3]},
@@ -120,7 +133,7 @@ def test_editing_S_sweep_reruns_only_segregation_and_figures(workdir):
 
     # Control: a flow parameter does rerun the flow field, and everything downstream of it.
     edited = yaml.safe_load(yaml.safe_dump(MICRO))
-    edited["scenes"]["drum"]["flow"] = {"lens": {"delta0": 12.0e-3}}
+    edited["scenes"]["drum"]["flow"] = {"source": "lens", "lens": {"delta0": 12.0e-3}}
     d_edit = write_config(workdir, "d_edit.yaml", edited)
     assert planned(workdir, *TARGETS, "--configfile", d_edit) == {
         "generate_flow_field": 1, "solve_segregation": 2, "plot_figure_06": 1,
@@ -143,3 +156,61 @@ def test_editing_S_sweep_reruns_only_segregation_and_figures(workdir):
                             .read_text())
     assert record["params"]["percolation_length"] == 0.58e-3
     assert "results/drum/flow/fields.nc" in record["inputs"]
+
+
+FEM_MICRO = {
+    "scenes": {"drum": {
+        "flow": {"fem": {"size_surface": 0.012, "warm_start_size": None,
+                         "mesh_levels": [0.014, 0.012]}},
+        "ads": {"nx": 16, "ny": 16, "t_end": 0.5},
+        "figures": {"snapshot_times": [0.0, 0.5]},
+        "sweeps": {"diffusivity": [16.1e-6], "percolation_length": [0.29e-3]},
+        "convergence": {"grid_factors": [0.5, 1.0]},
+    }},
+    "figures": {"dpi": 50},
+}
+FEM_JOBS = {"generate_mesh", "solve_flow", "export_fields", "export_fields_on_grid"}
+
+
+def test_editing_D_or_S_reruns_no_fem_job_but_the_grid_only_the_export(workdir):
+    pytest.importorskip("granseg.fem.drum")
+    micro = write_config(workdir, "fem_micro.yaml", FEM_MICRO)
+    target = "results/drum/flow/fields.nc"
+    snakemake(workdir, "-c1", target, "--configfile", micro)
+    assert planned(workdir, target, "--configfile", micro) == {}
+    fig6 = "results/figures/fig06.png"
+    before = set(planned(workdir, fig6, "--configfile", micro))
+    assert before == {"solve_segregation", "plot_figure_06"}
+
+    for key, value in (("diffusivity", 8.0e-6), ("percolation_length", 0.58e-3)):
+        edited = yaml.safe_load(yaml.safe_dump(FEM_MICRO))
+        edited["scenes"]["drum"]["segregation"] = {key: value}
+        path = write_config(workdir, f"{key}.yaml", edited)
+        jobs = planned(workdir, fig6, "--configfile", path)
+        assert jobs.get("solve_segregation") == 1
+        assert not FEM_JOBS & set(jobs)
+
+    # a new ADS grid re-exports the same solve; it does not solve again
+    edited = yaml.safe_load(yaml.safe_dump(FEM_MICRO))
+    edited["scenes"]["drum"]["ads"].update(nx=20, ny=20)
+    path = write_config(workdir, "grid.yaml", edited)
+    assert planned(workdir, target, "--configfile", path) == {"export_fields": 1}
+
+    # control: a FEM model value (eta_min sets delta0) does rerun the solve and the export
+    edited = yaml.safe_load(yaml.safe_dump(FEM_MICRO))
+    edited["scenes"]["drum"]["flow"]["fem"]["viscosity_min"] = 0.2
+    path = write_config(workdir, "eta.yaml", edited)
+    jobs = planned(workdir, target, "--configfile", path)
+    assert jobs.get("solve_flow") == 1 and jobs.get("export_fields") == 1
+
+    # the exported file is a contract file the ADS CLI runs on
+    flow = workdir / target
+    out = workdir / "c.nc"
+    cli = Path(sys.executable).parent / "granseg"
+    proc = subprocess.run([str(cli), "ads", str(flow), "--output", str(out), "--diffusivity",
+                           "16.1e-6", "--percolation-length", "0.29e-3", "--initial-fines",
+                           "0.5", "--t-end", "1.0", "--steady-tol", "1e-3", "--steady-solver",
+                           "implicit", "--quiet"], capture_output=True, text=True, env=ENV,
+                          timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert out.is_file()
