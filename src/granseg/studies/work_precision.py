@@ -1,0 +1,298 @@
+"""Work-precision studies: error against run time for the ADS schemes and the FEM drum levels.
+
+ADS on exact solutions. Each scheme on a series of grids for the steady logistic profile and the
+Gray-Thornton shocks of :mod:`granseg.ads.verification` (their docstrings state the exact
+solutions); the error is the mean absolute difference to the exact cell averages, the observed
+order the slope of a least-squares fit of ``log(error)`` against ``log(1/h)``.
+
+ADS on the lens drum. The thin-layer drum field (:func:`granseg.flows.analytic.lens_drum`) on
+``n x n`` grids; every scheme runs the same physical problem to the same time ``t_end``. The
+error of a run is the mean over the coarse material cells of ``|c - R c_ref|``, ``R`` the
+block average of a reference run on a grid ``k`` times finer (``k`` an integer, so blocks nest
+exactly) over the reference's material cells. Two references are used so that neither scheme is
+favoured by its own reference: the default scheme and the paper's scheme, both on the finest
+grid. :func:`equal_time_ratio` interpolates ``log(error)`` against ``log(wall time)`` piecewise
+linearly per scheme and returns the ratio of two schemes' errors at equal wall times.
+
+FEM drum. :func:`granseg.fem.drum.solve_drum` at a series of element sizes; velocity error
+against the finest level by the paper's Table 1 metric (``mean |u_c - u_f| / mean |u_f|`` of the
+surface speed at 10 stations, :func:`granseg.fem.drum.mesh_study`) and by the relative L2 norm
+of the velocity field exported to one common contract grid (cells that are material at both
+levels); then the ADS steady state on each level's export (same grid, default scheme, implicit
+steady solver) and the mean absolute difference of its centre-line c_s profile to the finest
+level's, on common depths ``delta / R0``.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from .. import io as gio
+from ..ads import DEFAULT_SCHEME, solve, verification
+from ..flows import analytic
+from .common import Timer, label, warm_up
+
+PAPER_SCHEME = "liu-lax-wendroff"
+
+#: Exact-solution cases of the ADS study: name -> function(scheme, ny) -> result dict.
+EXACT_CASES = {
+    "steady-logistic": verification.steady_logistic,
+    "gray-thornton": verification.gray_thornton,
+}
+
+
+def fit_order(resolutions, errors) -> float:
+    """Slope of ``log(error)`` against ``log(resolution)`` (cells per length), least squares."""
+    n, e = np.asarray(resolutions, float), np.asarray(errors, float)
+    ok = np.isfinite(e) & (e > 0)
+    if ok.sum() < 2:
+        return float("nan")
+    return float(-np.polyfit(np.log(n[ok]), np.log(e[ok]), 1)[0])
+
+
+def ads_exact_rows(grids, schemes) -> list[dict]:
+    """Rows ``case, scheme, resolution, error, observed_order, wall_time_s, cpu_time_s, ...``."""
+    warm_up(schemes)
+    rows = []
+    for scheme in schemes:
+        for case, fn in EXACT_CASES.items():
+            part = []
+            for n in grids:
+                with Timer() as tm:
+                    r = fn(scheme, n)
+                part.append({
+                    "case": case, "scheme": label(scheme), "resolution": n,
+                    "resolution_kind": "cells across the layer", "error": r["error"],
+                    "error_kind": "mean |c - exact cell average|",
+                    "mass_error": r["mass_error"], "min_c": r["min_c"], "max_c": r["max_c"],
+                    "wall_time_s": tm.wall_s, "cpu_time_s": tm.cpu_s,
+                })
+            order = fit_order(grids, [r["error"] for r in part])
+            for r in part:
+                r["observed_order"] = order
+            rows += part
+    return rows
+
+
+def drum_run(n: int, scheme, *, radius: float, delta0: float, omega: float, diffusivity: float,
+             percolation_length: float, initial_fines: float, t_end: float):
+    """One ADS run of the lens drum on an ``n x n`` grid: final field, attributes, times."""
+    flow = analytic.lens_drum(radius=radius, delta0=delta0, omega=omega, nx=n, ny=n)
+    flow = gio_flow(flow)
+    with Timer() as tm:
+        ds = solve(flow, diffusivity=diffusivity, percolation_length=percolation_length,
+                   initial_fines=initial_fines, t_end=t_end, scheme=scheme)
+    c = ds["concentration_small"].isel(time=-1).values
+    return c, dict(ds.attrs), tm
+
+
+def gio_flow(ds):
+    """The validated FlowField of an in-memory contract dataset (one validation per grid)."""
+    from ..ads.solver import as_flow
+
+    return as_flow(ds)
+
+
+def restrict(c_fine: np.ndarray, k: int) -> np.ndarray:
+    """Block average over ``k x k`` blocks of the finite (material) cells; NaN for none."""
+    ny, nx = c_fine.shape
+    b = c_fine.reshape(ny // k, k, nx // k, k)
+    ok = np.isfinite(b)
+    cnt = ok.sum(axis=(1, 3))
+    tot = np.where(ok, b, 0.0).sum(axis=(1, 3))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(cnt > 0, tot / np.where(cnt > 0, cnt, 1), np.nan)
+
+
+def field_error(c: np.ndarray, c_ref: np.ndarray) -> float:
+    """Mean ``|c - R c_ref|`` over cells that are material on both grids."""
+    k = c_ref.shape[0] // c.shape[0]
+    if k * c.shape[0] != c_ref.shape[0] or k * c.shape[1] != c_ref.shape[1]:
+        raise ValueError(f"reference grid {c_ref.shape} is not a multiple of {c.shape}")
+    r = restrict(c_ref, k)
+    both = np.isfinite(c) & np.isfinite(r)
+    return float(np.mean(np.abs(c[both] - r[both])))
+
+
+def ads_drum_rows(grids, reference_grid: int, schemes, *, references=(DEFAULT_SCHEME, PAPER_SCHEME),
+                  **problem) -> list[dict]:
+    """Every scheme on every grid of the lens drum, errors against each reference run.
+
+    ``problem`` holds ``radius, delta0, omega, diffusivity, percolation_length, initial_fines,
+    t_end`` (SI). Rows: ``case=lens-drum, scheme, resolution (cells across the diameter),
+    error`` (against the default-scheme reference), ``error_vs_<reference>`` for each reference,
+    mass change, clipped nodes, wall and CPU time; the reference runs themselves are rows with
+    ``role=reference``.
+    """
+    for n in grids:
+        if reference_grid % n:
+            raise ValueError(f"reference grid {reference_grid} is not a multiple of grid {n}")
+    warm_up(set(schemes) | set(references))
+    refs = {}
+    rows = []
+    for ref in references:
+        c, attrs, tm = drum_run(reference_grid, ref, **problem)
+        refs[label(ref)] = c
+        rows.append(_drum_row(ref, reference_grid, attrs, tm, role="reference"))
+    for scheme in schemes:
+        part = []
+        for n in grids:
+            c, attrs, tm = drum_run(n, scheme, **problem)
+            row = _drum_row(scheme, n, attrs, tm, role="study")
+            for name, cr in refs.items():
+                row[f"error_vs_{name}"] = field_error(c, cr)
+            row["error"] = row[f"error_vs_{label(references[0])}"]
+            part.append(row)
+        for name in refs:
+            order = fit_order(grids, [r[f"error_vs_{name}"] for r in part])
+            for r in part:
+                r[f"observed_order_vs_{name}"] = order
+        for r in part:
+            r["observed_order"] = r[f"observed_order_vs_{label(references[0])}"]
+        rows += part
+    return rows
+
+
+def _drum_row(scheme, n, attrs, tm, role):
+    return {
+        "case": "lens-drum", "scheme": label(scheme), "resolution": n,
+        "resolution_kind": "cells across the diameter", "role": role,
+        "error_kind": "mean |c - block average of the reference| at t_end",
+        "mass_error": attrs["fines_relative_change"],
+        "clipped_nodes": (attrs["clipped_nodes_below_0"] + attrs["clipped_nodes_above_1"]
+                          if "clipped_nodes_below_0" in attrs else None),
+        "steps": attrs["steps"], "dt_s": attrs["dt_s"],
+        "wall_time_s": tm.wall_s, "cpu_time_s": tm.cpu_s,
+    }
+
+
+def _log_interp(rows, key, time_key):
+    pts = sorted((float(r[time_key]), float(r[key])) for r in rows
+                 if float(r[key]) > 0 and float(r[time_key]) > 0)
+    t = np.log([p[0] for p in pts])
+    e = np.log([p[1] for p in pts])
+    return t, e
+
+
+def equal_time_ratio(rows, scheme_a=DEFAULT_SCHEME, scheme_b=PAPER_SCHEME, *, key="error",
+                     time_key="wall_time_s", case="lens-drum", samples: int = 16) -> dict:
+    """Ratio ``error_a / error_b`` of two schemes at equal run time.
+
+    Each scheme's points ``(log time, log error)`` (sorted by time) are interpolated piecewise
+    linearly; the ratio is evaluated at ``samples`` log-spaced times in the overlap of the two
+    time ranges. With no overlap, both series are fitted by power laws ``error ~ time^p`` and the
+    ratio is evaluated at the geometric mean of the two ranges (``extrapolated=True``).
+    """
+    sel = [r for r in rows if r["case"] == case and r.get("role", "study") == "study"]
+    ta, ea = _log_interp([r for r in sel if r["scheme"] == scheme_a], key, time_key)
+    tb, eb = _log_interp([r for r in sel if r["scheme"] == scheme_b], key, time_key)
+    if ta.size < 2 or tb.size < 2:
+        return {"ratio_min": np.nan, "ratio_median": np.nan, "ratio_max": np.nan,
+                "extrapolated": False, "overlap_s": (np.nan, np.nan)}
+    lo, hi = max(ta[0], tb[0]), min(ta[-1], tb[-1])
+    if hi > lo:
+        ts = np.linspace(lo, hi, samples)
+        ratio = np.exp(np.interp(ts, ta, ea) - np.interp(ts, tb, eb))
+        extrap = False
+    else:
+        pa, pb = np.polyfit(ta, ea, 1), np.polyfit(tb, eb, 1)
+        ts = np.array([0.25 * (ta[0] + ta[-1] + tb[0] + tb[-1])])
+        ratio = np.exp(np.polyval(pa, ts) - np.polyval(pb, ts))
+        extrap = True
+    return {"ratio_min": float(ratio.min()), "ratio_median": float(np.median(ratio)),
+            "ratio_max": float(ratio.max()), "extrapolated": extrap,
+            "overlap_s": (float(np.exp(ts[0])), float(np.exp(ts[-1])))}
+
+
+def ratio_rows(rows, schemes_b=(PAPER_SCHEME,), references=(DEFAULT_SCHEME, PAPER_SCHEME)):
+    """Equal-wall-time (and equal-CPU-time) ratios default / other for each reference."""
+    out = []
+    for b in schemes_b:
+        for ref in references:
+            for time_key in ("wall_time_s", "cpu_time_s"):
+                r = equal_time_ratio(rows, DEFAULT_SCHEME, label(b), key=f"error_vs_{ref}",
+                                     time_key=time_key)
+                out.append({"case": "lens-drum", "scheme": f"{DEFAULT_SCHEME} / {label(b)}",
+                            "reference": ref, "time": time_key, **{
+                                k: v for k, v in r.items() if k != "overlap_s"},
+                            "time_from_s": r["overlap_s"][0], "time_to_s": r["overlap_s"][1]})
+    return out
+
+
+# ----------------------------------------------------------------------------------------------
+# FEM drum levels
+# ----------------------------------------------------------------------------------------------
+
+
+def fem_levels(sizes, *, base=None, grid_spacing: float = 2.5e-3, diffusivity: float,
+               percolation_length: float, initial_fines: float, steady_tol: float = 1e-3,
+               n_points: int = 10) -> tuple[list[dict], dict]:
+    """The FEM drum at each element size of ``sizes`` (m), errors against the finest.
+
+    Returns the rows (``case=fem-drum``, ``mesh_level``, ``resolution`` = element size in m,
+    elements, the Table 1 metric ``error`` and ``velocity_l2_rel`` against the finest level,
+    FEM wall time, ADS centre-line ``profile_error``, ADS wall time) and the centre-line
+    profiles ``{size: (delta_over_R0, c)}``.
+    """
+    from ..fem import drum as fd
+    from ..plotting.profiles import centre_line
+
+    base = base or fd.DrumParameters()
+    sizes = sorted((float(h) for h in sizes), reverse=True)
+    levels = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for k, h in enumerate(sizes):
+            p = replace(base, size_surface=h, warm_start_size=None)
+            with Timer() as tm:
+                sol = fd.solve_drum(p)
+            prof = fd.surface_profile(sol, n_stations=41)
+            t, n, mid, L, s, _ = fd.surface_frame(sol)
+            xs = np.linspace(-0.9 * L, 0.9 * L, n_points)
+            us = np.interp(xs, prof["x"], prof["u_s"])
+            path = Path(tmp) / f"level{k}.nc"
+            fd.write_outputs(sol, path, Path(tmp) / f"l{k}.vtu", Path(tmp) / f"l{k}.json",
+                             grid_spacing=grid_spacing)
+            flow = gio.load_flow(path)
+            with Timer() as ta:
+                ds = solve(flow, diffusivity=diffusivity, percolation_length=percolation_length,
+                           initial_fines=initial_fines, t_end=1.0, steady_tol=steady_tol,
+                           steady_solver="implicit")
+            d, c, _ = centre_line(ds, p.radius)
+            levels.append({"size": h, "elements": sol.drum.elements, "u_s": us,
+                           "flow": flow, "profile": (d, c), "fem": tm, "ads": ta,
+                           "newton": sol.history["newton_total"],
+                           "delta0": float(np.nanmax(prof["delta"])),
+                           "steady": ds.attrs["steady_time_s"]})
+    fine = levels[-1]
+    mf = fine["flow"].material_fraction[0] >= 0.5
+    rows = []
+    for k, lv in enumerate(levels):
+        m = (lv["flow"].material_fraction[0] >= 0.5) & mf
+        du = np.hypot(lv["flow"].velocity_x[0] - fine["flow"].velocity_x[0],
+                      lv["flow"].velocity_y[0] - fine["flow"].velocity_y[0])
+        uf = np.hypot(fine["flow"].velocity_x[0], fine["flow"].velocity_y[0])
+        l2 = float(np.sqrt(np.sum(du[m] ** 2) / np.sum(uf[m] ** 2)))
+        table1 = float(np.mean(np.abs(lv["u_s"] - fine["u_s"])) / np.mean(np.abs(fine["u_s"])))
+        depth = np.linspace(-0.95, -0.02, 48)
+        ca = np.interp(depth, lv["profile"][0][::-1], lv["profile"][1][::-1])
+        cf = np.interp(depth, fine["profile"][0][::-1], fine["profile"][1][::-1])
+        rows.append({
+            "case": "fem-drum", "scheme": "taylor-hood-p2p1", "mesh_level": k,
+            "resolution": lv["size"], "resolution_kind": "element size at the surface, m",
+            "elements": lv["elements"], "role": "reference" if lv is fine else "study",
+            "error": table1,
+            "error_kind": "Table 1: mean |u_s - u_s,finest| / mean |u_s,finest|, 10 stations",
+            "velocity_l2_rel": l2, "delta0_m": lv["delta0"], "newton_iterations": lv["newton"],
+            "wall_time_s": lv["fem"].wall_s, "cpu_time_s": lv["fem"].cpu_s,
+            "profile_error": float(np.mean(np.abs(ca - cf))),
+            "profile_error_kind": "mean |c_s - c_s,finest| on the centre line (ADS implicit "
+            f"steady, {fine['flow'].shape[1]}x{fine['flow'].shape[0]} grid)",
+            "centreline_max_c": float(np.max(lv["profile"][1])),
+            "ads_wall_time_s": lv["ads"].wall_s,
+        })
+    profiles = {lv["size"]: lv["profile"] for lv in levels}
+    return rows, profiles

@@ -1,0 +1,189 @@
+# Work-precision studies (error against run time of the ADS schemes and the FEM drum levels) and
+# the stability map (stiff and extreme cases, each row one run). Logic in granseg.studies.
+STUDIES = config["studies"]
+
+
+def studies_targets():
+    """Final targets of the studies: tables and figures."""
+    return (
+        [
+            "results/tables/work_precision_ads.csv",
+            "results/tables/work_precision_ads_ratio.csv",
+            "results/tables/work_precision_fem.csv",
+            "results/tables/stability_map.csv",
+        ]
+        + figure("work_precision")
+        + figure("stability_map")
+    )
+
+
+rule run_ads_work_precision_study:
+    message:
+        "ADS work-precision study (exact solutions and the lens drum)"
+    input:
+        code=package_code("ads", "flows", "studies"),
+    output:
+        table=report(
+            "results/tables/work_precision_ads.csv",
+            caption="../report/work_precision_ads.rst",
+            category="Studies",
+        ),
+        ratio=report(
+            "results/tables/work_precision_ads_ratio.csv",
+            caption="../report/work_precision_ratio.rst",
+            category="Studies",
+        ),
+        record="results/tables/work_precision_ads.yaml",
+    params:
+        exact_grids=STUDIES["work_precision"]["ads_exact_grids"],
+        drum_grids=STUDIES["work_precision"]["ads_drum_grids"],
+        drum_reference_grid=STUDIES["work_precision"]["ads_drum_reference_grid"],
+        drum_t_end=STUDIES["work_precision"]["ads_drum_t_end"],
+        include_numpy=STUDIES["work_precision"]["include_numpy_backend"],
+        radius=DRUM["geometry"]["radius"],
+        delta0=DRUM["flow"]["lens"]["delta0"],
+        omega=DRUM["rotation_rate"],
+        diffusivity=DRUM["segregation"]["diffusivity"],
+        percolation_length=DRUM["segregation"]["percolation_length"],
+        initial_fines=DRUM["segregation"]["initial_fines"],
+    log:
+        "results/studies/logs/run_ads_work_precision_study.log",
+    benchmark:
+        "results/studies/benchmarks/run_ads_work_precision_study.tsv"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=20,
+    script:
+        "../scripts/run_ads_work_precision_study.py"
+
+
+rule run_fem_work_precision_study:
+    message:
+        "FEM work-precision study (drum mesh levels, ADS profile on each export)"
+    input:
+        code=package_code("fem", "ads", "studies", "plotting/profiles.py"),
+    output:
+        table=report(
+            "results/tables/work_precision_fem.csv",
+            caption="../report/work_precision_fem.rst",
+            category="Studies",
+        ),
+        record="results/tables/work_precision_fem.yaml",
+    params:
+        scene=DRUM,
+        sizes=STUDIES["work_precision"]["fem_sizes"],
+        kinematic_tol=STUDIES["work_precision"]["fem_kinematic_tol"],
+        grid_spacing=STUDIES["work_precision"]["fem_grid_spacing"],
+        steady_tol=STUDIES["work_precision"]["ads_steady_tol"],
+    log:
+        "results/studies/logs/run_fem_work_precision_study.log",
+    benchmark:
+        "results/studies/benchmarks/run_fem_work_precision_study.tsv"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=20,
+    script:
+        "../scripts/run_fem_work_precision_study.py"
+
+
+rule run_stability_map_part:
+    message:
+        "Stability map, {wildcards.part} cases"
+    input:
+        code=package_code("ads", "fem", "flows", "studies"),
+    output:
+        table="results/studies/stability_{part}.csv",
+        record="results/studies/stability_{part}.yaml",
+    params:
+        part=lambda w: w.part,
+        options=lambda w: STUDIES["stability"][w.part],
+    wildcard_constraints:
+        part="ads|fem",
+    log:
+        "results/studies/logs/run_stability_map_{part}.log",
+    benchmark:
+        "results/studies/benchmarks/run_stability_map_{part}.tsv"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=20,
+    script:
+        "../scripts/run_stability_map_part.py"
+
+
+rule tabulate_stability_map:
+    message:
+        "Stability map table"
+    input:
+        parts=expand("results/studies/stability_{part}.csv", part=["ads", "fem"]),
+        code=package_code("studies"),
+    output:
+        table=report(
+            "results/tables/stability_map.csv",
+            caption="../report/stability_map.rst",
+            category="Studies",
+        ),
+        record="results/tables/stability_map.yaml",
+    log:
+        "results/studies/logs/tabulate_stability_map.log",
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    script:
+        "../scripts/run_stability_map.py"
+
+
+rule plot_work_precision_study:
+    message:
+        "Work-precision figure"
+    input:
+        ads="results/tables/work_precision_ads.csv",
+        fem="results/tables/work_precision_fem.csv",
+        code=package_code("plotting"),
+    output:
+        png=report(
+            "results/figures/work_precision.png",
+            caption="../report/work_precision.rst",
+            category="Studies",
+        ),
+        pdf="results/figures/work_precision.pdf",
+        record="results/figures/work_precision.yaml",
+    params:
+        dpi=config["figures"]["dpi"],
+    log:
+        "results/figures/logs/plot_work_precision_study.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/plot_work_precision_study.py"
+
+
+rule plot_stability_map:
+    message:
+        "Stability-map figure"
+    input:
+        table="results/tables/stability_map.csv",
+        code=package_code("plotting"),
+    output:
+        png=report(
+            "results/figures/stability_map.png",
+            caption="../report/stability_map_figure.rst",
+            category="Studies",
+        ),
+        pdf="results/figures/stability_map.pdf",
+        record="results/figures/stability_map.yaml",
+    params:
+        dpi=config["figures"]["dpi"],
+    log:
+        "results/figures/logs/plot_stability_map.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/plot_stability_map.py"
