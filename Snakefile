@@ -28,6 +28,7 @@ include: "workflow/rules/fem_figures.smk"
 include: "workflow/rules/segregation.smk"
 include: "workflow/rules/convergence.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/studies.smk"
 
 
 rule all:

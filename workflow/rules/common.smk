@@ -82,4 +82,5 @@ def all_targets():
         + ["results/verification/ads.csv", "results/tables/ads_grid_study.csv"]
         + ["results/tables/drum_runs.csv"]
         + fem_targets()
+        + studies_targets()
     )
