@@ -188,3 +188,24 @@ verification:
 # Figure output.
 figures:
   dpi: 150                       # dots per inch of the PNG files
+
+# Work-precision studies and the stability map (workflow/rules/studies.smk; granseg.studies).
+studies:
+  work_precision:
+    ads_exact_grids: [16, 32, 64, 128]      # cells across the layer (steady logistic, Gray-Thornton)
+    ads_drum_grids: [24, 32, 48, 64, 96, 128, 192]  # cells across the lens drum diameter
+    ads_drum_reference_grid: 384            # reference grid, a multiple of every drum grid
+    ads_drum_t_end: 4.0                     # s, simulated time of the drum comparison
+    include_numpy_backend: false            # also time liu-lax-wendroff-numpy (same numbers)
+    fem_sizes: [0.012, 0.009, 0.006, 0.0045, 0.003]  # m, FEM element sizes; the finest is the reference
+    fem_kinematic_tol: 0.01                 # 1, free-surface steady threshold of each level
+    fem_grid_spacing: 2.5e-3                # m, common contract grid of the exports
+    ads_steady_tol: 1.0e-3                  # s-1, ADS steady tolerance on each export
+  stability:
+    ads:                                    # keyword arguments of granseg.studies.stability.ads_rows
+      layer_ny: 32                          # cells across the sheared layer
+      drum_n: 48                            # cells across the lens drum
+      t_drum: 2.0                           # s, simulated time of the drum cases
+    fem:                                    # keyword arguments of granseg.studies.stability.fem_rows
+      size: 0.012                           # m, coarse element size of the FEM cases
+      max_surface_steps: 30                 # surface updates before a case counts as not converged

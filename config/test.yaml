@@ -23,3 +23,29 @@ verification:
   quick: true
 figures:
   dpi: 80
+studies:
+  work_precision:
+    ads_exact_grids: [8, 16, 32, 64]
+    ads_drum_grids: [16, 24, 32, 48]
+    ads_drum_reference_grid: 96
+    ads_drum_t_end: 2.0
+    fem_sizes: [0.015, 0.012, 0.009]
+    fem_kinematic_tol: 0.03
+  stability:
+    ads:
+      layer_ny: 16
+      drum_n: 24
+      t_drum: 1.0
+      peclets: [0.1, 10.0, 1.0e+4]
+      percolation_factors: [100.0]
+      fines: [0.01, 0.99]
+      under_resolved: [8]
+    fem:
+      size: 0.015
+      max_surface_steps: 10
+      lambdas: [0.3, 0.003]
+      angles: [5.0]
+      cohesions: [50.0]
+      froudes: [1.0e-5, 1.0e-2]
+      coarse: []
+      cfls: [8.0]

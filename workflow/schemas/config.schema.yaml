@@ -25,6 +25,39 @@ properties:
       quick:
         type: boolean
         description: Run the reduced (fewer, coarser) set of verification cases.
+  studies:
+    type: object
+    description: Work-precision studies and the stability map (workflow/rules/studies.smk).
+    additionalProperties: false
+    required: [work_precision, stability]
+    properties:
+      work_precision:
+        type: object
+        additionalProperties: false
+        required: [ads_exact_grids, ads_drum_grids, ads_drum_reference_grid, ads_drum_t_end,
+                   include_numpy_backend, fem_sizes, fem_kinematic_tol, fem_grid_spacing,
+                   ads_steady_tol]
+        properties:
+          ads_exact_grids: {type: array, minItems: 4, items: {type: integer, minimum: 4},
+                            description: "Cells across the layer of the exact-solution cases (>= 4 grids)."}
+          ads_drum_grids: {type: array, minItems: 4, items: {type: integer, minimum: 8},
+                           description: "Cells across the lens-drum diameter (>= 4 grids)."}
+          ads_drum_reference_grid: {type: integer, minimum: 16,
+                                    description: "Reference drum grid; a multiple of every drum grid."}
+          ads_drum_t_end: {type: number, exclusiveMinimum: 0, description: "Simulated time of the drum comparison, s."}
+          include_numpy_backend: {type: boolean, description: "Also time the NumPy backend of the paper's scheme."}
+          fem_sizes: {type: array, minItems: 3, items: {type: number, exclusiveMinimum: 0},
+                      description: "FEM element sizes, m (>= 3 levels); the finest is the reference."}
+          fem_kinematic_tol: {type: number, exclusiveMinimum: 0, description: "Free-surface steady threshold, 1."}
+          fem_grid_spacing: {type: number, exclusiveMinimum: 0, description: "Contract grid spacing of the exports, m."}
+          ads_steady_tol: {type: number, exclusiveMinimum: 0, description: "ADS steady tolerance on each export, s-1."}
+      stability:
+        type: object
+        additionalProperties: false
+        required: [ads, fem]
+        properties:
+          ads: {type: object, description: "Keyword arguments of granseg.studies.stability.ads_rows."}
+          fem: {type: object, description: "Keyword arguments of granseg.studies.stability.fem_rows."}
   figures:
     type: object
     description: Figure output settings.
