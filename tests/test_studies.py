@@ -1,0 +1,107 @@
+"""Work-precision and stability-map helpers: metrics on known fields, real tiny runs."""
+
+import numpy as np
+import pytest
+
+from granseg.studies import common, stability
+from granseg.studies import work_precision as wp
+
+
+def test_restrict_and_field_error_on_known_fields():
+    fine = np.arange(16.0).reshape(4, 4)
+    fine[0, 0] = np.nan  # not material
+    r = wp.restrict(fine, 2)
+    assert r[0, 0] == pytest.approx((1 + 4 + 5) / 3)
+    assert r[1, 1] == pytest.approx((10 + 11 + 14 + 15) / 4)
+    coarse = r + 0.25
+    assert wp.field_error(coarse, fine) == pytest.approx(0.25)
+    with pytest.raises(ValueError, match="multiple"):
+        wp.field_error(np.zeros((3, 3)), fine)
+
+
+def test_fit_order_recovers_a_power_law():
+    n = np.array([8, 16, 32, 64])
+    assert wp.fit_order(n, 3.0 * n**-2.0) == pytest.approx(2.0)
+
+
+def _rows(scheme, const, times):
+    return [{"case": "lens-drum", "scheme": scheme, "role": "study", "wall_time_s": t,
+             "error": const / t} for t in times]
+
+
+def test_equal_time_ratio_interpolates_and_extrapolates():
+    rows = _rows("a", 1.0, [1, 2, 4, 8]) + _rows("b", 10.0, [2, 4, 8, 16])
+    r = wp.equal_time_ratio(rows, "a", "b")
+    assert not r["extrapolated"]
+    assert r["ratio_min"] == pytest.approx(0.1) and r["ratio_max"] == pytest.approx(0.1)
+    assert r["overlap_s"] == pytest.approx((2.0, 8.0))
+    rows = _rows("a", 1.0, [1, 2]) + _rows("b", 3.0, [10, 20])
+    r = wp.equal_time_ratio(rows, "a", "b")
+    assert r["extrapolated"] and r["ratio_median"] == pytest.approx(1 / 3)
+
+
+def test_exact_rows_converge_for_the_default_scheme():
+    rows = wp.ads_exact_rows([8, 16, 32, 64], ["muscl-vanleer"])
+    logistic = [r for r in rows if r["case"] == "steady-logistic"]
+    assert [r["resolution"] for r in logistic] == [8, 16, 32, 64]
+    assert logistic[0]["observed_order"] > 1.5
+    assert all(r["wall_time_s"] > 0 and r["mass_error"] < 1e-10 for r in rows)
+
+
+def test_drum_rows_use_both_references():
+    prob = dict(radius=0.075, delta0=14.8e-3, omega=0.75, diffusivity=16.1e-6,
+                percolation_length=0.29e-3, initial_fines=0.5, t_end=0.5)
+    rows = wp.ads_drum_rows([8, 12, 16, 24], 48, ["muscl-vanleer", "liu-lax-wendroff"], **prob)
+    refs = [r for r in rows if r["role"] == "reference"]
+    assert {r["scheme"] for r in refs} == {"muscl-vanleer", "liu-lax-wendroff"}
+    study = [r for r in rows if r["role"] == "study"]
+    assert len(study) == 8
+    assert all(r["error_vs_muscl-vanleer"] > 0 and r["error_vs_liu-lax-wendroff"] > 0
+               for r in study)
+    default = [r["error"] for r in study if r["scheme"] == "muscl-vanleer"]
+    assert default[-1] < default[0]
+    with pytest.raises(ValueError, match="multiple"):
+        wp.ads_drum_rows([10], 48, ["muscl-vanleer"], **prob)
+
+
+def test_stability_rows_record_failures_and_verdicts(tmp_path):
+    """A rejected step and a forced step both become rows with the error's message; a good
+    run is bounded and conservative."""
+    from granseg.flows import analytic
+
+    flow = analytic.lens_drum(radius=0.075, delta0=14.8e-3, omega=0.75, nx=16, ny=16)
+    coef = {k: stability.DRUM[k] for k in ("diffusivity", "percolation_length", "initial_fines")}
+    ok = stability.run_case("ads", "t", "p", 1, "muscl-vanleer", "16x16", flow, t_end=0.5,
+                            **coef)
+    assert ok["bounded"] and ok["conservative"] and ok["failure_mode"] == ""
+    bad = stability.run_case("ads", "t", "p", 1, "muscl-vanleer", "16x16", flow, t_end=0.5,
+                             dt=10.0, **coef)
+    assert bad["failure_mode"] == "StabilityError" and "stability limit" in bad["message"]
+    forced = stability.forced_run(flow, "muscl-vanleer", 3.0, t_end=1.0, **coef)
+    assert forced["failure_mode"] == "StabilityError" and "left [0, 1]" in forced["message"]
+    path = common.write_csv([ok, bad], tmp_path / "map.csv")
+    back = common.read_csv(path)
+    assert back[0]["bounded"] == "true" and back[1]["failure_mode"] == "StabilityError"
+
+
+def test_froude_omega():
+    assert stability.froude_omega(1e-2, 0.075) ** 2 * 0.075 / 9.8 == pytest.approx(1e-2)
+
+
+def test_study_figures_from_rows():
+    from granseg.plotting import studies
+
+    ads = [{"case": c, "scheme": s, "role": "study", "resolution": str(n),
+            "wall_time_s": str(0.01 * n), "error": str(1.0 / n),
+            "error_vs_liu-lax-wendroff": str(2.0 / n)}
+           for c in ("steady-logistic", "lens-drum") for s in ("a", "b") for n in (8, 16, 32)]
+    fem = [{"case": "fem-drum", "role": "study", "resolution": str(h), "wall_time_s": str(1 / h),
+            "error": "0.1", "velocity_l2_rel": "0.2", "profile_error": "0.01"}
+           for h in (0.012, 0.009)]
+    fig = studies.figure_work_precision(ads, fem)
+    assert len(fig.axes) == 3
+    rows = [{"study": "ads", "case": "x", "value": "1", "scheme": "a",
+             "failure_mode": m, "converged": ""}
+            for m in ("", "clipping (bounded only by clipping)", "StabilityError")]
+    assert [studies.outcome(r) for r in rows] == ["ok", "clipped", "stopped with error"]
+    assert studies.figure_stability_map(rows) is not None
