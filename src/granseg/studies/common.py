@@ -60,7 +60,7 @@ def _fmt(v):
     if isinstance(v, (bool, np.bool_)):
         return "true" if v else "false"
     if isinstance(v, (float, np.floating)):
-        return "" if not np.isfinite(v) else f"{float(v):.6g}"
+        return "" if np.isnan(v) else f"{float(v):.6g}"
     if v is None:
         return ""
     return str(v)
@@ -68,7 +68,7 @@ def _fmt(v):
 
 def write_csv(rows: list[dict], path, columns: list[str] | None = None) -> Path:
     """Rows as CSV (atomic, :func:`granseg.io.write_csv`), columns in first-seen order unless
-    given; floats to 6 significant digits, NaN and None as empty cells, booleans true/false."""
+    given; floats to 6 significant digits (``inf`` kept), NaN and None as empty cells, booleans true/false."""
     if columns is None:
         columns = []
         for r in rows:
