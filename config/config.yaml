@@ -61,7 +61,11 @@ scenes:
     ads:                         # ADS grid and time integration
       nx: 500                    # cells across the drum diameter, x in [-R0, R0]; 500 x 500 is
       ny: 500                    #   the paper's ~250,000 nodes [paper]; y in [-R0, R0]
-      scheme: null               # null = granseg.ads.DEFAULT_SCHEME; a name picks another scheme
+      scheme: muscl-minmod       # null = granseg.ads.DEFAULT_SCHEME (muscl-vanleer). With the FEM
+                                 #   field the implicit steady solve of muscl-vanleer stalls at
+                                 #   D = 4e-6 m2/s (max|dc/dt| = 0.15 1/s at 500 x 500, 0.20 at
+                                 #   250 x 250, 300 iterations); muscl-minmod converged in 54
+                                 #   [measured], so the drum runs use it
       dt: null                   # s; null = the solver's stable step
       t_end: 60.0                # s, simulated time (about 7 drum revolutions)
       steady_tol: 1.0e-3         # 1 s-1; steady once max |dc/dt| < steady_tol; null = run to t_end
