@@ -53,10 +53,15 @@ def test_drum_rows_use_both_references():
                 percolation_length=0.29e-3, initial_fines=0.5, t_end=0.5)
     rows = wp.ads_drum_rows([8, 12, 16, 24], 48, ["muscl-vanleer", "liu-lax-wendroff"], **prob)
     refs = [r for r in rows if r["role"] == "reference"]
-    assert {r["scheme"] for r in refs} == {"muscl-vanleer", "liu-lax-wendroff"}
+    assert {r["scheme"] for r in refs} == {"muscl-vanleer", "liu-lax-wendroff", "muscl-minmod"}
     study = [r for r in rows if r["role"] == "study"]
     assert len(study) == 8
     assert all(r["error_vs_muscl-vanleer"] > 0 and r["error_vs_liu-lax-wendroff"] > 0
+               and r["error_vs_muscl-minmod"] > 0 for r in study)
+    # the conservation bound: zero (round-off) for the conservative scheme, not for the paper's
+    bound = {r["scheme"]: r["error_lower_bound_conservation"] for r in study}
+    assert bound["muscl-vanleer"] < 1e-12 < bound["liu-lax-wendroff"]
+    assert all(r["error_lower_bound_conservation"] <= r["error_vs_muscl-vanleer"] + 1e-12
                for r in study)
     default = [r["error"] for r in study if r["scheme"] == "muscl-vanleer"]
     assert default[-1] < default[0]

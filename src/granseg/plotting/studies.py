@@ -2,7 +2,8 @@
 
 :func:`figure_work_precision` plots error against wall time: one panel per ADS case (every scheme
 a line through its grids, coarsest first; on the lens drum the error against the default-scheme
-reference solid and against the paper's-scheme reference dashed) and a panel of the FEM drum
+reference solid, against the paper's-scheme reference dashed, and for the paper's scheme the
+reference-free lower bound ``c0 |fines relative change|`` dotted) and a panel of the FEM drum
 levels (Table 1 metric, velocity L2 norm and the centre-line c_s error against the finest level,
 over the FEM wall time). :func:`figure_stability_map` shows the map as a coloured matrix: one
 row per case and value, one column per scheme (or the FEM solver), colour = outcome.
@@ -65,8 +66,11 @@ def figure_work_precision(ads_rows: list[dict], fem_rows: list[dict]):
                 if key:
                     t2, e2 = _series(ads_rows, case, s, key=key)
                     ax.loglog(t2, e2, "x--", color=colours[s], ms=4, lw=0.8)
-        title = case + (" (solid: vs default ref., dashed: vs paper ref.)"
-                        if case == "lens-drum" else "")
+                if s == "liu-lax-wendroff" and "error_lower_bound_conservation" in ads_rows[0]:
+                    t3, e3 = _series(ads_rows, case, s, key="error_lower_bound_conservation")
+                    ax.loglog(t3, e3, ":", color=colours[s], lw=1.5)
+        title = case + (" (solid: vs default ref., dashed: vs paper ref.,\ndotted: paper "
+                        "scheme's lower bound c0 |mass change|)" if case == "lens-drum" else "")
         ax.set_title(title, fontsize=8)
         ax.set_xlabel("wall time (s)")
         ax.set_ylabel("error")

@@ -68,7 +68,8 @@ def _fmt(v):
 
 def write_csv(rows: list[dict], path, columns: list[str] | None = None) -> Path:
     """Rows as CSV (atomic, :func:`granseg.io.write_csv`), columns in first-seen order unless
-    given; floats to 6 significant digits (``inf`` kept), NaN and None as empty cells, booleans true/false."""
+    given; floats to 6 significant digits (``inf`` kept), NaN and None as empty cells, booleans
+    true/false."""
     if columns is None:
         columns = []
         for r in rows:

@@ -107,6 +107,8 @@ def forced_run(flow, scheme, factor, *, t_end, **coef) -> dict:
     c, _ = initial_state(coef["initial_fines"], flow, problem.active)
     stepper = _schemes.get(scheme).prepare(problem)
     dt = factor * stepper.dt_limit
+    V = np.where(problem.active, problem.grid.V, 0.0)
+    q0 = float(np.sum(c * V))
     steps = 0
     try:
         for _, n, _ in march(stepper, c, t0=0.0, t_end=t_end, dt=dt, stops=[]):
@@ -115,7 +117,9 @@ def forced_run(flow, scheme, factor, *, t_end, **coef) -> dict:
         return {**_failed(exc), "iterations": steps}
     vals = c[problem.active]
     clipped = getattr(stepper, "clipped_low", 0) + getattr(stepper, "clipped_high", 0)
+    change = float(np.sum(c * V)) / q0 - 1.0
     return {"bounded": bool(vals.min() >= 0 and vals.max() <= 1), "iterations": steps,
+            "fines_relative_change": change, "conservative": abs(change) < CONSERVATION_TOL,
             "clipped_nodes": clipped if hasattr(stepper, "clipped_low") else None,
             "failure_mode": "clipping (bounded only by clipping)" if clipped else "",
             "message": f"forced dt={dt:.3g} s ({factor:g} x limit {stepper.dt_limit:.3g} s)"}

@@ -118,7 +118,12 @@ def field_error(c: np.ndarray, c_ref: np.ndarray) -> float:
     return float(np.mean(np.abs(c[both] - r[both])))
 
 
-def ads_drum_rows(grids, reference_grid: int, schemes, *, references=(DEFAULT_SCHEME, PAPER_SCHEME),
+#: References of the drum study: the default scheme, the paper's scheme and a different
+#: limiter, each on the reference grid.
+DRUM_REFERENCES = (DEFAULT_SCHEME, PAPER_SCHEME, "muscl-minmod")
+
+
+def ads_drum_rows(grids, reference_grid: int, schemes, *, references=DRUM_REFERENCES,
                   **problem) -> list[dict]:
     """Every scheme on every grid of the lens drum, errors against each reference run.
 
@@ -126,7 +131,10 @@ def ads_drum_rows(grids, reference_grid: int, schemes, *, references=(DEFAULT_SC
     t_end`` (SI). Rows: ``case=lens-drum, scheme, resolution (cells across the diameter),
     error`` (against the default-scheme reference), ``error_vs_<reference>`` for each reference,
     mass change, clipped nodes, wall and CPU time; the reference runs themselves are rows with
-    ``role=reference``.
+    ``role=reference``. ``error_lower_bound_conservation = c0 |fines relative change|`` bounds
+    the error against *any* conservative solution from below (the exact solution keeps the
+    fines volume of the closed drum, and ``mean |c - c*| >= |mean c - mean c*|`` on the run's
+    own material cells), so it needs no reference.
     """
     for n in grids:
         if reference_grid % n:
@@ -143,6 +151,8 @@ def ads_drum_rows(grids, reference_grid: int, schemes, *, references=(DEFAULT_SC
         for n in grids:
             c, attrs, tm = drum_run(n, scheme, **problem)
             row = _drum_row(scheme, n, attrs, tm, role="study")
+            row["error_lower_bound_conservation"] = problem["initial_fines"] * abs(
+                float(attrs["fines_relative_change"]))
             for name, cr in refs.items():
                 row[f"error_vs_{name}"] = field_error(c, cr)
             row["error"] = row[f"error_vs_{label(references[0])}"]
@@ -208,7 +218,7 @@ def equal_time_ratio(rows, scheme_a=DEFAULT_SCHEME, scheme_b=PAPER_SCHEME, *, ke
             "overlap_s": (float(np.exp(ts[0])), float(np.exp(ts[-1])))}
 
 
-def ratio_rows(rows, schemes_b=(PAPER_SCHEME,), references=(DEFAULT_SCHEME, PAPER_SCHEME)):
+def ratio_rows(rows, schemes_b=(PAPER_SCHEME,), references=DRUM_REFERENCES):
     """Equal-wall-time (and equal-CPU-time) ratios default / other for each reference."""
     out = []
     for b in schemes_b:
