@@ -261,8 +261,10 @@ def fem_rows(*, size: float = 0.012, lambdas=(0.3, 0.03, 0.003), angles=(5.0, 25
             except GransegError as exc:
                 out = _failed(exc)
                 hist = getattr(exc, "history", None)
-                if isinstance(hist, dict):
+                if isinstance(hist, dict):  # surface not steady: the run's Newton total
                     out["iterations"] = int(np.sum(hist.get("newton_iterations", [])))
+                elif hist is not None:  # a Newton solve failed: its iteration count
+                    out["iterations"] = len(hist) - 1
         rows.append(_row("fem", f"drum: {what.split(',')[0]}", what, v, "taylor-hood-p2p1",
                          f"h={p.size_surface:g} m", time_to_solution_s=tm.wall_s, **out))
     return rows
