@@ -158,7 +158,11 @@ def fv_step_variable(q, m, act, Fx0, Fy0, Fx1, Fy1, sink0, sink1, Kx, Ky, Wy0, W
     ``dm = -div F - sink``; exchange fluxes (diffusion, percolation) are scaled by the smaller
     fill ``m / V`` of the two cells via ``Kx, Ky, Wy`` prepared by the caller. A cell with
     ``m <= mfloor`` (emptied) keeps the concentration it last had in ``c``, so the last of its
-    material leaves with its own concentration. Returns the discharged (bulk, fines) volumes.
+    material leaves with its own concentration. The concentrations that set the face fluxes are
+    ``q / m`` clipped to [0, 1]: the update stays conservative (flux form, whatever the face
+    values), and a nearly empty cell cannot export an unbounded ``q / m``; the caller restores
+    ``0 <= q <= m`` afterwards (:func:`granseg.ads.stepping.redistribute`). Returns the
+    discharged (bulk, fines) volumes.
     """
     ny, nx = q.shape
     out_m = 0.0
@@ -166,14 +170,15 @@ def fv_step_variable(q, m, act, Fx0, Fy0, Fx1, Fy1, sink0, sink1, Kx, Ky, Wy0, W
     for i in range(ny):
         for j in range(nx):
             if m[i, j] > mfloor[i, j]:
-                c[i, j] = q[i, j] / m[i, j]
+                c[i, j] = min(max(q[i, j] / m[i, j], 0.0), 1.0)
     fv_rhs(c, act, Fx0, Kx, Fy0, Ky, Wy0, sink0, periodic, order, lim, dq)
     div = Fx0[:, 1:] - Fx0[:, :-1] + Fy0[1:, :] - Fy0[:-1, :]
     for i in range(ny):
         for j in range(nx):
             q1[i, j] = q[i, j] + dt * dq[i, j]
             m1[i, j] = m[i, j] - dt * (div[i, j] + sink0[i, j])
-            c1[i, j] = q1[i, j] / m1[i, j] if m1[i, j] > mfloor[i, j] else c[i, j]
+            c1[i, j] = (min(max(q1[i, j] / m1[i, j], 0.0), 1.0) if m1[i, j] > mfloor[i, j]
+                        else c[i, j])
             out_m += 0.5 * dt * sink0[i, j]
             out_q += 0.5 * dt * sink0[i, j] * c[i, j]
     fv_rhs(c1, act, Fx1, Kx, Fy1, Ky, Wy1, sink1, periodic, order, lim, dq)

@@ -462,6 +462,16 @@ def solve(
         dm, dq = np.diff(om, prepend=0.0), np.diff(oq, prepend=0.0)
         with np.errstate(invalid="ignore", divide="ignore"):
             fines = np.where(dm > 0, dq / np.where(dm > 0, dm, 1.0), np.nan)
+        if not variable:
+            # a single snapshot fixes the material volume of every cell: nothing can leave, so
+            # the discharge is undefined (NaN), not zero; a transient field is needed for it
+            om, fines = np.full(len(frames), np.nan), np.full(len(frames), np.nan)
+            ds.attrs["discharge"] = ("not computed: a steady (single-snapshot) field holds a "
+                                     "fixed material volume; discharge needs a transient field")
+        else:
+            ds.attrs["discharge"] = "computed from the transient material volume"
+            ds.attrs["redistributed_fines_rel"] = (
+                stepper.redistributed / q_init if q_init > 0 else 0.0)
         ds["discharged_mass_fraction"] = ("time", om / total,
                                           metadata.attrs("discharged_mass_fraction"))
         ds["discharged_fines_fraction"] = ("time", fines,

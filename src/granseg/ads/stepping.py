@@ -154,6 +154,8 @@ class FVVariableStepper(FVStepper):
         self.work = [np.empty(g.shape) for _ in range(5)]
         self.discharged_m = 0.0
         self.discharged_q = 0.0
+        #: fines volume moved by :func:`redistribute` (sum of |excess|, m^3 or m^2)
+        self.redistributed = 0.0
 
     def fluxes(self, t: float, k: int):
         p = self.p
@@ -186,9 +188,67 @@ class FVVariableStepper(FVStepper):
         )
         self.discharged_m += om
         self.discharged_q += oq
+        self.redistributed += redistribute(self.q, self.m, p.active, self.mfloor, g.V)
         c[...] = np.where(self.m > self.mfloor, self.q / np.where(self.m > 0, self.m, 1.0), 0.0)
         d = np.abs(c - old)[p.active]
         return float(d.max(initial=0.0)) / dt if np.all(np.isfinite(d)) else float("nan")
+
+
+_NEIGHBOURS = ((0, 1), (0, -1), (1, 0), (-1, 0))
+
+
+def redistribute(q, m, active, mfloor, V=None, sweeps: int = 8) -> float:
+    """Conservatively restore ``0 <= q <= m`` in place; return the fines volume moved.
+
+    A cell whose material volume ``m`` is tiny next to the volume flowing through it in one step
+    (the free-surface cells of an emptying vessel, where the sampled velocity is large and the
+    fill small) is not covered by the boundedness bound ``dt <= V / sum|F|``, so ``c = q / m``
+    can leave [0, 1] there, without limit as ``m -> 0``. Each offending cell (and each emptied
+    cell, ``m <= mfloor``, still holding fines) keeps ``clip(q, 0, m)`` and hands the excess
+    ``q - clip(q, 0, m)`` (positive or negative) to the nearest material cell at least half full
+    (``m >= V / 2``; for a cell that is itself half full, its fullest material 4-neighbour):
+    the redistribution of cut-cell finite-volume methods. Totals are kept to round-off; repeated
+    up to ``sweeps`` times while any cell is still out of bounds.
+    """
+    from scipy.ndimage import distance_transform_edt
+
+    ny, nx = q.shape
+    V = mfloor * 1e12 if V is None else V
+    moved = 0.0
+    for _ in range(sweeps):
+        full = m > mfloor
+        target = np.where(full, np.clip(q, 0.0, np.maximum(m, 0.0)), 0.0)
+        excess = np.where(active, q - target, 0.0)
+        bad = np.abs(excess) > 1e-14 * np.maximum(np.abs(m), mfloor)
+        if not bad.any():
+            break
+        bi, bj = np.nonzero(bad)
+        half = active & (m >= 0.5 * V)
+        if half.any():
+            _, (ni, nj) = distance_transform_edt(~half, return_indices=True)
+            ti, tj = ni[bi, bj], nj[bi, bj]
+        else:
+            ti, tj = bi.copy(), bj.copy()
+        own = (ti == bi) & (tj == bj)
+        if own.any():  # half-full offenders: the fullest material neighbour
+            oi, oj = bi[own], bj[own]
+            best = np.full(oi.size, -np.inf)
+            si, sj = oi.copy(), oj.copy()
+            for di, dj in _NEIGHBOURS:
+                ni_, nj_ = oi + di, oj + dj
+                ok = (ni_ >= 0) & (ni_ < ny) & (nj_ >= 0) & (nj_ < nx)
+                ni_, nj_ = np.where(ok, ni_, oi), np.where(ok, nj_, oj)
+                mm = np.where(ok & active[ni_, nj_], m[ni_, nj_], -np.inf)
+                better = mm > best
+                best = np.where(better, mm, best)
+                si, sj = np.where(better, ni_, si), np.where(better, nj_, sj)
+            ti[own], tj[own] = si, sj
+        has = (ti != bi) | (tj != bj)
+        e = excess[bi, bj] * has
+        q[bi, bj] -= e
+        np.add.at(q, (ti[has], tj[has]), e[has])
+        moved += float(np.abs(e).sum())
+    return moved
 
 
 class LWStepper:

@@ -1,0 +1,76 @@
+"""ADS on transient axisymmetric fields of an emptying vessel with a descending free surface.
+
+The synthetic field mimics an FEM hopper export: the sampled velocity is non-zero in the thin
+free-surface cells (large throughflow next to a small fill), which is what drove ``q / m`` out of
+bounds before the conservative redistribution (:func:`granseg.ads.stepping.redistribute`).
+"""
+
+import numpy as np
+import pytest
+
+import granseg.ads as ads
+from granseg import io
+from granseg.ads.stepping import redistribute
+
+NR, NZ, H = 8, 16, 1e-3
+
+
+def funnel_vessel(v0=2e-3, t_last=4.0, dt_sample=0.33, boost=5.0, geometry="axisymmetric"):
+    """Cylinder of NR x NZ cells (1 mm), radius 8 mm, emptying through the central outlet.
+
+    Velocity: down, faster towards the top (factor ``1 + boost z/Z``), plus a radial draw towards
+    the axis (so ``dv_r/dz`` shears the load), in every cell including the empty ones above the
+    surface; the free surface falls at ``v0``. Samples every 0.33 s leave part-filled surface
+    cells at the sample times (the ADS before the redistribution fix stopped with "non-finite
+    concentration" on this field)."""
+    r = (np.arange(NR) + 0.5) * H
+    z = (np.arange(NZ) + 0.5) * H
+    ts = np.arange(0.0, t_last + 1e-9, dt_sample)
+    surface = NZ * H - v0 * ts
+    phi = np.clip((surface[:, None, None] - (z[None, :, None] - H / 2)) / H, 0, 1)
+    phi = phi * np.ones((1, 1, NR))
+    R, Z = np.meshgrid(r, z)
+    vz = -v0 * (1.5 - R / (NR * H)) * (1 + boost * Z / (NZ * H)) * np.ones((ts.size, 1, 1))
+    vr = -0.5 * v0 * boost * (R / (NR * H)) * (1 - Z / (NZ * H)) * np.ones((ts.size, 1, 1))
+    outlet = np.zeros((NZ, NR))
+    outlet[0, : NR // 2] = 1
+    return io.flow_dataset(r, z, vr, vz, phi, time=ts, outlet=outlet, geometry=geometry)
+
+
+@pytest.mark.parametrize("geometry", ["axisymmetric", "planar"])
+def test_emptying_vessel_with_surface_throughflow_conserves_and_stays_bounded(geometry):
+    ds = ads.solve(funnel_vessel(geometry=geometry), diffusivity=1e-8, percolation_length=1e-3,
+                   initial_fines=0.2, t_end=4.0, output_every=0.25)
+    # species in vessel + discharged = initial, to round-off
+    assert abs(ds.attrs["fines_relative_change"]) < 1e-12
+    assert abs(ds.attrs["large_relative_change"]) < 1e-12
+    c = ds["concentration_small"].values
+    assert np.nanmin(c) >= -1e-12 and np.nanmax(c) <= 1 + 1e-12
+    m = ds["discharged_mass_fraction"].values
+    assert np.all(np.diff(m) >= -1e-15) and m[-1] == pytest.approx(2e-3 * 4 / (NZ * H), rel=0.02)
+    f = ds["discharged_fines_fraction"].values[1:]
+    assert np.all((f >= 0) & (f <= 1))
+    # percolation towards the outlet: the first samples are richer in fines than the load
+    assert f[0] > 0.2
+
+
+def test_redistribute_restores_bounds_and_keeps_totals():
+    rng = np.random.default_rng(3)
+    V = np.ones((6, 5))
+    m = rng.uniform(0.6, 1.0, V.shape)
+    m[0, :] = 1e-9  # thin surface row
+    q = m * rng.uniform(0, 1, V.shape)
+    q[0, 1], q[0, 3], q[2, 2] = 5e-3, -2e-3, m[2, 2] * 1.01  # out of bounds
+    active = np.ones(V.shape, bool)
+    total = q.sum()
+    moved = redistribute(q, m, active, 1e-12 * V, V)
+    assert moved > 0 and q.sum() == pytest.approx(total, rel=1e-14)
+    assert np.all(q >= -1e-15) and np.all(q <= m * (1 + 1e-14))
+
+
+def test_single_snapshot_with_outlet_reports_no_discharge_instead_of_zero():
+    flow = funnel_vessel().isel(time=[0])
+    ds = ads.solve(flow, diffusivity=1e-8, percolation_length=1e-3, initial_fines=0.2,
+                   t_end=0.5)
+    assert np.isnan(ds["discharged_mass_fraction"].values).all()
+    assert "transient" in ds.attrs["discharge"]
