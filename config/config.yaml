@@ -95,8 +95,8 @@ scenes:
       dem_centreline: null
 
   # ------------------------------------------------------------------------------------------
-  # Conical hoppers of Ketterhagen et al. (paper Sec. 2.2 and 4.2), axisymmetric.
-  # Declared for the FEM work; no rule uses them until the FEM flow exists.
+  # Conical hoppers of Ketterhagen et al. (paper Sec. 2.2 and 4.2), axisymmetric. FEM flow by
+  # granseg.fem.hopper (rules in workflow/rules/mesh.smk, flow.smk, export.smk).
   # ------------------------------------------------------------------------------------------
   hopper55:
     geometry:
@@ -126,9 +126,14 @@ scenes:
       fines_fractions: [0.10, 0.20, 0.50]  # 1, well-mixed initial fines mass fractions [paper]
     flow:
       source: fem
-      fem:
-        mesh_levels: [0.004, 0.002]  # m, placeholders for the FEM mesh study
-        regularisation: 0.03     # s-1
+      fem:                       # granseg.fem.hopper: quasi-static discharge stages
+        rheology: drucker_prager
+        mesh_size: 0.005         # m, element size (1221 triangles, ~7 min [measured])
+        regularisation: 0.01     # s-1, lambda (continuation from 1 s-1)
+        viscosity_min: 0.2       # Pa s, viscosity floor eta_min, a model choice (W 0.400 /
+                                 #   0.389 / 0.357 kg/s at 0.01 / 0.05 / 0.2 Pa s [measured])
+        stop_mass_fraction: 0.15  # 1, stop the discharge with this share of the mass left
+        grid_dx: 1.0e-3          # m, cell size of the exported ADS grid (r, z)
     ads:
       nx: 100                    # cells in r
       ny: 200                    # cells in z
@@ -173,8 +178,14 @@ scenes:
     flow:
       source: fem
       fem:
-        mesh_levels: [0.004, 0.002]
-        regularisation: 0.03
+        rheology: drucker_prager
+        mesh_size: 0.005         # m (1022 triangles, ~2.5 min [measured])
+        regularisation: 0.01     # s-1
+        viscosity_min: 0.2       # Pa s (see hopper55)
+        stop_mass_fraction: 0.15  # 1
+        grid_dx: 1.0e-3          # m
+        mesh_levels: [0.01, 0.007, 0.005, 0.0035]  # m, Table 1 rows of this hopper (outlet
+                                 #   speed at 10 points; ~3 min in total [measured])
     ads:
       nx: 60
       ny: 300
@@ -213,3 +224,26 @@ studies:
     fem:                                    # keyword arguments of granseg.studies.stability.fem_rows
       size: 0.012                           # m, coarse element size of the FEM cases
       max_surface_steps: 30                 # surface updates before a case counts as not converged
+
+# Hopper discharge segregation (workflow/rules/hopper.smk, calibration.smk; granseg.hopper_ads).
+# D, S, the fines fractions, the S sweep and an optional measured reference are per hopper under
+# scenes.hopper55 / scenes.hopper15 (segregation, calibration, reference).
+hopper_segregation:
+  sample_fraction: 0.05          # 1, size of a discharged sample as a share of the initial load [assumed]
+  output_every: 0.05             # s, ADS output interval (sets the resolution of M(t), Q(t))
+  scheme: null                   # ADS scheme; null = the solver's default (MUSCL, SSPRK)
+  geometry: axisymmetric         # axisymmetric (r-weighted balance) | planar (paper's 2-D section)
+  calibration_scene: hopper55    # hopper of the S sweep (paper Figs. 8-9)
+  calibration_fines: 0.10        # 1, initial fines fraction of the calibration case [paper]
+  diffusivity:
+    model: config                # config: scenes.<hopper>.segregation.diffusivity (paper values)
+                                 # shear: D = A <gamma> d^2, <gamma> the flow-averaged strain rate
+    coefficient: 0.1             # 1, A of D = A gamma d^2; Bridgwater (1980) Powder Technol. 25,
+                                 #   165; Utter & Behringer (2004) Phys. Rev. E 69, 031308: 0.04-0.11
+    gamma_min: 0.1               # s-1, cells sheared at least this fast count as flowing
+  twin:                          # synthetic reference made by the model (no measured data exist)
+    percolation_length: 2.0e-3   # m, the S the twin is made with (recovered by the sweep)
+    refine: 2                    # 1, twin ADS grid = flow grid refined this many times per direction
+    noise: 0.01                  # 1, standard deviation of Gaussian noise added to x_i/x_f
+    seed: 20240                  # seed of that noise
+  snapshot_fractions: [0.0, 0.15, 0.35, 0.6]  # 1, M/M_total of the Fig. 10 snapshots (15 deg)

@@ -19,6 +19,17 @@ scenes:
       percolation_length: [0.29e-3, 0.58e-3]  # m
     convergence:
       grid_factors: [0.5, 1.0]   # 1
+  hopper55:
+    flow:
+      fem:
+        mesh_size: 0.012         # m, coarse FEM mesh
+        stop_mass_fraction: 0.9  # 1, stop after a tenth of the mass has left
+  hopper15:
+    flow:
+      fem:
+        mesh_size: 0.012         # m
+        stop_mass_fraction: 0.9  # 1
+        mesh_levels: [0.016, 0.012]  # m, a 2-level Table 1
 verification:
   quick: true
 figures:
@@ -49,3 +60,9 @@ studies:
       froudes: [1.0e-5, 1.0e-2]
       coarse: []
       cfls: [8.0]
+hopper_segregation:
+  sample_fraction: 0.02          # 1, the test flows discharge only a tenth of the load
+  output_every: 0.02             # s
+  twin:
+    refine: 2
+  snapshot_fractions: [0.0, 0.05, 0.1]

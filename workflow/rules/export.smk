@@ -1,5 +1,7 @@
 # Export of a solved FEM flow onto ADS grids as contract files (linear interpolation on the P2
-# velocity's sub-triangles, as the paper): results/<scene>/flow/fields.nc on the main ADS grid
+# velocity's sub-triangles, as the paper). Hoppers: export_hopper_fields writes the transient
+# axisymmetric contract file (at most export_samples times, outlet mask) with summary.json,
+# discharge.csv (W(t), masses), speed.png and native/flow.pvd. Drum: results/<scene>/flow/fields.nc on the main ADS grid
 # (ads.nx x ads.ny cells over [-R0, R0]^2), and results/<scene>/convergence/<grid>/fields.nc on the
 # scaled grids of the ADS grid study and the Fig. 5 run. Only the export reruns per grid: every
 # grid reads the same solve (native.vtu, summary.json).
@@ -28,7 +30,7 @@ rule export_fields:
     params:
         grid_spacing=lambda w: ads_cell_size(w.scene),
     wildcard_constraints:
-        scene=_alternatives(fem_scenes()),
+        scene=_alternatives(fem_scenes("drum")),
     log:
         "results/{scene}/logs/export_fields.log",
     benchmark:
@@ -54,7 +56,7 @@ rule export_fields_on_grid:
     params:
         grid_spacing=lambda w: ads_cell_size(w.scene, float(w.grid[1:])),
     wildcard_constraints:
-        scene=_alternatives(fem_scenes()),
+        scene=_alternatives(fem_scenes("drum")),
     log:
         "results/{scene}/logs/export_fields_on_grid/{grid}.log",
     benchmark:
@@ -65,3 +67,31 @@ rule export_fields_on_grid:
         runtime=10,
     script:
         "../scripts/export_fields.py"
+
+
+rule export_hopper_fields:
+    message:
+        "FEM discharge of {wildcards.scene} on the ADS grid"
+    input:
+        run="results/{scene}/flow/run.npz",
+        code=package_code(*HOPPER_CODE, "io.py"),
+    output:
+        flow="results/{scene}/flow/fields.nc",
+        summary=report("results/{scene}/flow/summary.json",
+                       caption="../report/flow_summary_json.rst", category="FEM flow"),
+        discharge="results/{scene}/flow/discharge.csv",
+        speed="results/{scene}/flow/speed.png",
+        native="results/{scene}/flow/native/flow.pvd",
+        record="results/{scene}/flow/fields.yaml",
+    wildcard_constraints:
+        scene=_alternatives(fem_scenes("hopper")),
+    log:
+        "results/{scene}/logs/export_hopper_fields.log",
+    benchmark:
+        "results/{scene}/benchmarks/export_hopper_fields.tsv"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=10,
+    script:
+        "../scripts/export_hopper_fields.py"

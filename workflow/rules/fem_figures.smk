@@ -1,24 +1,78 @@
 # FEM report items: Fig. 4 (drum surface velocity, FEM vs the lens model), Table 1 (FEM mesh
-# study, results/tables/table1.csv, also rendered as a figure) and the drum run's summary.json
+# studies: rows per scene in results/<scene>/flow/mesh_study.csv, joined in
+# results/tables/table1.csv, also rendered as a figure) and the drum run's summary.json
 # rendered as a table figure. Table 1's solves are separate from the flow run that feeds the ADS.
 
 
 def fem_targets():
-    """Final targets of the FEM part: empty while the drum's flow source is not fem."""
-    if "drum" not in fem_scenes():
-        return []
-    return (figure("fig04") + figure("table1") + figure("fem_drum_summary")
-            + ["results/tables/table1.csv", "results/drum/flow/fields.nc"])
+    """Final targets of the FEM part: the drum's (when its flow source is fem), Table 1 and each
+    hopper's exported flow and summary."""
+    out = [f"results/{h}/flow/{f}" for h in fem_scenes("hopper")
+           for f in ("fields.nc", "summary.json")]
+    if fem_scenes("drum"):
+        out += figure("fig04") + figure("fem_drum_summary") + ["results/drum/flow/fields.nc"]
+    if table1_scenes():
+        out += figure("table1") + ["results/tables/table1.csv"]
+    return out
+
+
+def table1_scenes():
+    """FEM scenes with Table 1 rows: the drum, and hoppers that configure mesh_levels."""
+    return [s for s in fem_scenes() if s == "drum"
+            or "mesh_levels" in config["scenes"][s]["flow"]["fem"]]
+
+
+rule tabulate_table_01:
+    message:
+        "Table 1: FEM mesh studies of all scenes"
+    input:
+        rows=expand("results/{scene}/flow/mesh_study.csv", scene=table1_scenes()),
+    output:
+        table="results/tables/table1.csv",
+        record="results/tables/table1.yaml",
+    log:
+        "results/figures/logs/tabulate_table_01.log",
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    script:
+        "../scripts/tabulate_table_01.py"
+
+
+rule tabulate_hopper_mesh_study:
+    message:
+        "Table 1 rows of {wildcards.scene}: FEM mesh study of the open-outlet flow"
+    input:
+        code=package_code(*HOPPER_CODE),
+    output:
+        table="results/{scene}/flow/mesh_study.csv",
+        record="results/{scene}/flow/mesh_study.yaml",
+    params:
+        hopper=lambda w: hopper_config(w.scene),
+        mesh_levels=lambda w: config["scenes"][w.scene]["flow"]["fem"]["mesh_levels"],
+    wildcard_constraints:
+        scene=_alternatives(fem_scenes("hopper")),
+    log:
+        "results/{scene}/logs/tabulate_hopper_mesh_study.log",
+    benchmark:
+        "results/{scene}/benchmarks/tabulate_hopper_mesh_study.tsv"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=30,
+    script:
+        "../scripts/tabulate_hopper_mesh_study.py"
 
 
 rule tabulate_fem_mesh_study:
     message:
-        "Table 1: FEM mesh study of the drum"
+        "Table 1 rows of the drum: FEM mesh study"
     input:
         code=package_code(*FEM_DRUM_CODE),
     output:
-        table="results/tables/table1.csv",
-        record="results/tables/table1.yaml",
+        table="results/drum/flow/mesh_study.csv",
+        record="results/drum/flow/mesh_study.yaml",
     params:
         scene=fem_scene_inputs("drum"),
         overrides={k: v for k, v in fem_overrides("drum").items() if k != "size_surface"},

@@ -55,7 +55,7 @@ rule solve_flow:
         overrides=lambda w: fem_overrides(w.scene),
         delta0_reference=lambda w: config["scenes"][w.scene]["flow"]["lens"]["delta0"],
     wildcard_constraints:
-        scene=_alternatives(fem_scenes()),
+        scene=_alternatives(fem_scenes("drum")),
     log:
         "results/{scene}/logs/solve_flow.log",
     benchmark:
@@ -66,3 +66,28 @@ rule solve_flow:
         runtime=20,
     script:
         "../scripts/solve_flow.py"
+
+
+rule solve_hopper_flow:
+    message:
+        "FEM discharge of {wildcards.scene} (quasi-static stages, descending free surface)"
+    input:
+        mesh="results/{scene}/mesh/initial.json",
+        code=package_code(*HOPPER_CODE, "io.py"),
+    output:
+        run="results/{scene}/flow/run.npz",
+        record="results/{scene}/flow/solve_flow.yaml",
+    params:
+        hopper=lambda w: hopper_config(w.scene),
+    wildcard_constraints:
+        scene=_alternatives(fem_scenes("hopper")),
+    log:
+        "results/{scene}/logs/solve_hopper_flow.log",
+    benchmark:
+        "results/{scene}/benchmarks/solve_hopper_flow.tsv"
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=30,
+    script:
+        "../scripts/solve_hopper_flow.py"

@@ -58,6 +58,43 @@ properties:
         properties:
           ads: {type: object, description: "Keyword arguments of granseg.studies.stability.ads_rows."}
           fem: {type: object, description: "Keyword arguments of granseg.studies.stability.fem_rows."}
+  hopper_segregation:
+    type: object
+    description: Hopper discharge segregation, S calibration and its synthetic twin (granseg.hopper_ads).
+    additionalProperties: false
+    required: [sample_fraction, output_every, scheme, geometry, calibration_scene,
+               calibration_fines, diffusivity, twin, snapshot_fractions]
+    properties:
+      sample_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1,
+                        description: "Discharged sample size, share of the initial load, 1."}
+      output_every: {type: number, exclusiveMinimum: 0, description: "ADS output interval, s."}
+      scheme: {type: ["string", "null"], description: "ADS scheme name; null = default."}
+      geometry: {enum: [axisymmetric, planar], description: "Balance of the hopper ADS runs."}
+      calibration_scene: {enum: [hopper55, hopper15], description: "Hopper of the S sweep."}
+      calibration_fines: {type: number, exclusiveMinimum: 0, maximum: 1,
+                          description: "Initial fines fraction of the calibration case, 1."}
+      diffusivity:
+        type: object
+        additionalProperties: false
+        required: [model, coefficient, gamma_min]
+        properties:
+          model: {enum: [config, shear], description: "Configured D, or D = A <gamma> d^2."}
+          coefficient: {type: number, exclusiveMinimum: 0, description: "A of D = A gamma d^2, 1."}
+          gamma_min: {type: number, minimum: 0, description: "Flowing-cell strain-rate threshold, s-1."}
+      twin:
+        type: object
+        additionalProperties: false
+        required: [percolation_length, refine, noise, seed]
+        properties:
+          percolation_length: {type: number, exclusiveMinimum: 0, description: "S of the twin, m."}
+          refine: {type: integer, minimum: 2, description: "Grid refinement of the twin run, 1."}
+          noise: {type: number, minimum: 0, description: "Noise standard deviation on x_i/x_f, 1."}
+          seed: {type: integer, minimum: 0, description: "Seed of the noise."}
+      snapshot_fractions:
+        type: array
+        minItems: 1
+        items: {type: number, minimum: 0, maximum: 1}
+        description: "M/M_total of the Fig. 10 snapshots, 1."
   figures:
     type: object
     description: Figure output settings.
@@ -173,6 +210,40 @@ $defs:
         minimum: 2
         default: 10
         description: Stations along the free surface of the Table 1 velocity difference.
+
+  fem_hopper:
+    type: object
+    description: FEM discharge of a hopper (granseg.fem.hopper).
+    additionalProperties: false
+    required: [rheology, mesh_size, regularisation, viscosity_min]
+    properties:
+      rheology:
+        enum: [drucker_prager, mu_i]
+        description: Plastic rheology.
+      mesh_size:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.03
+        description: Element size, m.
+      regularisation:
+        $ref: "#/$defs/positive"
+        description: Strain-rate regularisation lambda, s-1.
+      viscosity_min:
+        $ref: "#/$defs/positive"
+        description: Viscosity floor eta_min, Pa s (a model choice; it changes the discharge rate).
+      stop_mass_fraction:
+        type: number
+        minimum: 0
+        exclusiveMaximum: 1
+        description: Share of the initial mass left at which the discharge run stops, 1.
+      grid_dx:
+        $ref: "#/$defs/positive"
+        description: Cell size of the exported ADS grid, m.
+      mesh_levels:
+        type: array
+        minItems: 2
+        items: {type: number, exclusiveMinimum: 0, maximum: 0.03}
+        description: Element sizes of this hopper's Table 1 mesh study, m; absent = no rows.
 
   ads:
     type: object
@@ -384,7 +455,7 @@ $defs:
           source:
             enum: [fem]
             description: Hopper flows come from the FEM solver.
-          fem: {$ref: "#/$defs/fem"}
+          fem: {$ref: "#/$defs/fem_hopper"}
       ads: {$ref: "#/$defs/ads"}
       calibration:
         type: object

@@ -1,20 +1,24 @@
-"""Table 1: FEM mesh study of the drum (element count, surface-velocity difference to the next
-finer level, wall time per level)."""
+"""Table 1 rows of the drum: FEM mesh study (element count, surface-velocity difference to the
+next finer level, wall time per level)."""
 
 from granseg import config, io
 from granseg.fem import drum
+from granseg.plotting.fem import TABLE_01_FIELDS
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 log = config.log_to(sm.log[0])
 p = dict(sm.params)
 params = drum.params_from_config(p["scene"], **p["overrides"])
 study = drum.mesh_study(params, p["mesh_levels"], n_points=p["points"])
-rows = [{"scene": "drum", **{k: v for k, v in r.items() if k != "u_s_m_s"}}
-        for r in study["levels"]]
-for r in rows:
-    r["difference_to_finer"] = "" if r["difference_to_finer"] is None else r["difference_to_finer"]
-    log.info("level %s", r)
-io.write_csv(rows, sm.output.table, columns=[
-    "scene", "size_surface_m", "elements", "wall_time_s", "delta0_m", "difference_to_finer"])
+rows = []
+for r in study["levels"]:
+    d = r["difference_to_finer"]
+    rows.append({"scene": "drum", "element_size_m": r["size_surface_m"],
+                 "elements": r["elements"], "wall_time_s": r["wall_time_s"],
+                 "difference_to_finer": "" if d is None else d,
+                 "compared": f"streamwise surface velocity at {p['points']} stations",
+                 "delta0_m": r["delta0_m"], "discharge_rate_kg_s": ""})
+    log.info("level %s", rows[-1])
+io.write_csv(rows, sm.output.table, columns=TABLE_01_FIELDS)
 config.write_run_record(sm.output.record, params={**p, "metric": study["metric"]},
                         outputs=[sm.output.table])

@@ -103,23 +103,30 @@ def _fmt(v, spec):
     return "" if v is None or v == "" else format(float(v), spec)
 
 
+#: Columns of ``results/tables/table1.csv`` (SI units; ``difference_to_finer`` as a fraction,
+#: blank on the finest level; ``delta0_m`` for the drum, ``discharge_rate_kg_s`` for hoppers).
+TABLE_01_FIELDS = ["scene", "element_size_m", "elements", "wall_time_s", "difference_to_finer",
+                   "compared", "delta0_m", "discharge_rate_kg_s"]
+
+
 def table_01_rows(rows: list[dict]) -> list[dict]:
-    """Table 1 rows formatted for :func:`table_figure` (sizes and delta0 in mm, difference in %)."""
+    """Table 1 rows formatted for :func:`table_figure` (sizes in mm, difference in %)."""
     out = []
     for r in rows:
         out.append({
-            "scene": r["scene"], "size": _fmt(float(r["size_surface_m"]) * 1e3, ".2f"),
+            "scene": r["scene"], "size": _fmt(float(r["element_size_m"]) * 1e3, ".2f"),
             "elements": r["elements"], "wall": _fmt(r["wall_time_s"], ".0f"),
-            "delta0": _fmt(float(r["delta0_m"]) * 1e3, ".2f"),
             "diff": "" if r["difference_to_finer"] == "" else
             _fmt(float(r["difference_to_finer"]) * 100, ".2f"),
+            "delta0": "" if r["delta0_m"] == "" else _fmt(float(r["delta0_m"]) * 1e3, ".2f"),
+            "W": _fmt(r["discharge_rate_kg_s"], ".3f"),
         })
     return out
 
 
 TABLE_01_COLUMNS = [("scene", "scene"), ("size", "element size (mm)"), ("elements", "elements"),
-                    ("wall", "wall time (s)"), ("delta0", "delta0 (mm)"),
-                    ("diff", "diff. to finer (%)")]
+                    ("wall", "wall time (s)"), ("diff", "diff. to finer (%)"),
+                    ("delta0", "delta0 (mm)"), ("W", "W open outlet (kg/s)")]
 
 
 SUMMARY_KEYS = [

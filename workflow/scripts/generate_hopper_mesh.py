@@ -1,0 +1,10 @@
+"""Write the starting axisymmetric FEM mesh of a hopper (initial fill) and its .json record."""
+
+from granseg import config
+from granseg.fem import hopper
+
+sm = snakemake  # noqa: F821 (injected by Snakemake)
+log = config.log_to(sm.log[0])
+cfg = hopper.HopperConfig(**sm.params.hopper)
+hopper.write_mesh(cfg, sm.output.mesh)
+log.info("initial hopper mesh %s (size %g m)", sm.output.mesh, cfg.mesh_size)

@@ -1,0 +1,14 @@
+"""Run the FEM discharge of a hopper (settle, open the outlet, quasi-static stages) and store it."""
+
+from granseg import config
+from granseg.fem import hopper
+
+sm = snakemake  # noqa: F821 (injected by Snakemake)
+log = config.log_to(sm.log[0])
+cfg = hopper.HopperConfig(**sm.params.hopper)
+log.info("discharge of %s with %s", sm.wildcards.scene, cfg)
+res = hopper.run_discharge(cfg, log=log.info)
+hopper.save_result(res, sm.output.run)
+config.write_run_record(sm.output.record, params=dict(sm.params), inputs=[sm.input.mesh],
+                        outputs=[sm.output.run])
+log.info("discharge run stored in %s", sm.output.run)
