@@ -103,7 +103,7 @@ rule plot_table_01:
         record="results/figures/table1.yaml",
     params:
         kind="table1",
-        title="Table 1: FEM mesh study (surface velocity at 10 stations vs next finer level)",
+        title="Table 1: FEM mesh study (velocity difference to the next finer level)",
         dpi=config["figures"]["dpi"],
     log:
         "results/figures/logs/plot_table_01.log",
