@@ -30,11 +30,14 @@ def _rows(scheme, const, times):
 
 
 def test_equal_time_ratio_interpolates_and_extrapolates():
-    rows = _rows("a", 1.0, [1, 2, 4, 8]) + _rows("b", 10.0, [2, 4, 8, 16])
+    rows = _rows("a", 1.0, [1, 2, 4, 8]) + _rows("b", 20.0, [2, 4, 8, 16])
     r = wp.equal_time_ratio(rows, "a", "b")
     assert not r["extrapolated"]
-    assert r["ratio_min"] == pytest.approx(0.1) and r["ratio_max"] == pytest.approx(0.1)
+    assert r["ratio_min"] == pytest.approx(0.05) and r["ratio_max"] == pytest.approx(0.05)
     assert r["overlap_s"] == pytest.approx((2.0, 8.0))
+    assert r["share_at_target"] == 1.0 and r["target_from_s"] == pytest.approx(2.0)
+    r = wp.equal_time_ratio(rows, "a", "b", target=0.01)
+    assert r["share_at_target"] == 0.0 and np.isnan(r["target_from_s"])
     rows = _rows("a", 1.0, [1, 2]) + _rows("b", 3.0, [10, 20])
     r = wp.equal_time_ratio(rows, "a", "b")
     assert r["extrapolated"] and r["ratio_median"] == pytest.approx(1 / 3)

@@ -189,20 +189,25 @@ def _log_interp(rows, key, time_key):
 
 
 def equal_time_ratio(rows, scheme_a=DEFAULT_SCHEME, scheme_b=PAPER_SCHEME, *, key="error",
-                     time_key="wall_time_s", case="lens-drum", samples: int = 16) -> dict:
+                     time_key="wall_time_s", case="lens-drum", samples: int = 16,
+                     key_b: str | None = None, target: float = 0.1) -> dict:
     """Ratio ``error_a / error_b`` of two schemes at equal run time.
 
     Each scheme's points ``(log time, log error)`` (sorted by time) are interpolated piecewise
     linearly; the ratio is evaluated at ``samples`` log-spaced times in the overlap of the two
     time ranges. With no overlap, both series are fitted by power laws ``error ~ time^p`` and the
     ratio is evaluated at the geometric mean of the two ranges (``extrapolated=True``).
+    ``key_b`` (default ``key``) is the error column of ``scheme_b``. ``share_at_target`` is
+    the share of the sampled times with ratio <= ``target`` and ``target_from_s`` the earliest
+    sampled time from which on every ratio is <= ``target`` (NaN if none).
     """
     sel = [r for r in rows if r["case"] == case and r.get("role", "study") == "study"]
     ta, ea = _log_interp([r for r in sel if r["scheme"] == scheme_a], key, time_key)
-    tb, eb = _log_interp([r for r in sel if r["scheme"] == scheme_b], key, time_key)
+    tb, eb = _log_interp([r for r in sel if r["scheme"] == scheme_b], key_b or key, time_key)
     if ta.size < 2 or tb.size < 2:
         return {"ratio_min": np.nan, "ratio_median": np.nan, "ratio_max": np.nan,
-                "extrapolated": False, "overlap_s": (np.nan, np.nan)}
+                "extrapolated": False, "overlap_s": (np.nan, np.nan),
+                "share_at_target": np.nan, "target_from_s": np.nan}
     lo, hi = max(ta[0], tb[0]), min(ta[-1], tb[-1])
     if hi > lo:
         ts = np.linspace(lo, hi, samples)
@@ -213,9 +218,14 @@ def equal_time_ratio(rows, scheme_a=DEFAULT_SCHEME, scheme_b=PAPER_SCHEME, *, ke
         ts = np.array([0.25 * (ta[0] + ta[-1] + tb[0] + tb[-1])])
         ratio = np.exp(np.polyval(pa, ts) - np.polyval(pb, ts))
         extrap = True
+    ok = ratio <= target
+    tail = np.nonzero(~ok)[0]
+    start = 0 if tail.size == 0 else tail[-1] + 1
     return {"ratio_min": float(ratio.min()), "ratio_median": float(np.median(ratio)),
             "ratio_max": float(ratio.max()), "extrapolated": extrap,
-            "overlap_s": (float(np.exp(ts[0])), float(np.exp(ts[-1])))}
+            "overlap_s": (float(np.exp(ts[0])), float(np.exp(ts[-1]))),
+            "share_at_target": float(ok.mean()),
+            "target_from_s": float(np.exp(ts[start])) if start < ts.size else np.nan}
 
 
 def ratio_rows(rows, schemes_b=(PAPER_SCHEME,), references=DRUM_REFERENCES):
@@ -226,11 +236,21 @@ def ratio_rows(rows, schemes_b=(PAPER_SCHEME,), references=DRUM_REFERENCES):
             for time_key in ("wall_time_s", "cpu_time_s"):
                 r = equal_time_ratio(rows, DEFAULT_SCHEME, label(b), key=f"error_vs_{ref}",
                                      time_key=time_key)
-                out.append({"case": "lens-drum", "scheme": f"{DEFAULT_SCHEME} / {label(b)}",
-                            "reference": ref, "time": time_key, **{
-                                k: v for k, v in r.items() if k != "overlap_s"},
-                            "time_from_s": r["overlap_s"][0], "time_to_s": r["overlap_s"][1]})
+                out.append(_ratio_row(b, ref, time_key, r))
+        # reference-free: the default's error against its reference over the paper scheme's
+        # conservation lower bound (a ratio that can only overstate the default's error share)
+        for time_key in ("wall_time_s", "cpu_time_s"):
+            r = equal_time_ratio(rows, DEFAULT_SCHEME, label(b), key=f"error_vs_{references[0]}",
+                                 key_b="error_lower_bound_conservation", time_key=time_key)
+            out.append(_ratio_row(b, f"{references[0]} / conservation bound of {label(b)}",
+                                  time_key, r))
     return out
+
+
+def _ratio_row(b, ref, time_key, r):
+    return {"case": "lens-drum", "scheme": f"{DEFAULT_SCHEME} / {label(b)}", "reference": ref,
+            "time": time_key, **{k: v for k, v in r.items() if k != "overlap_s"},
+            "time_from_s": r["overlap_s"][0], "time_to_s": r["overlap_s"][1]}
 
 
 # ----------------------------------------------------------------------------------------------
