@@ -156,6 +156,8 @@ class FVVariableStepper(FVStepper):
         self.discharged_q = 0.0
         #: fines volume moved by :func:`redistribute` (sum of |excess|, m^3 or m^2)
         self.redistributed = 0.0
+        #: fines volume moved by :func:`merge_thin` (sum of |change|, m^3 or m^2)
+        self.merged = 0.0
 
     def fluxes(self, t: float, k: int):
         p = self.p
@@ -168,6 +170,7 @@ class FVVariableStepper(FVStepper):
         p, g = self.p, self.p.grid
         if self.q is None:
             self.q = c * self.m
+            self.work[0][...] = c  # concentrations kept by cells that empty
         k = p.interval(t + 0.5 * dt)  # steps never straddle sample times (see solve)
         Fx0, Fy0, s0 = self.fluxes(t, k)
         Fx1, Fy1, s1 = self.fluxes(t + dt, k)
@@ -181,13 +184,17 @@ class FVVariableStepper(FVStepper):
         Wy0, Wy1 = p.at(self.Wy, t) * fy, p.at(self.Wy, t + dt) * fy
         old = c.copy()
         cw, dq, q1, m1, c1 = self.work
+        # MUSCL stencils reach only cells holding material now: an emptied cell's kept
+        # concentration must not shape its neighbours' face values
+        act_now = (self.act.astype(bool) & (self.m > self.mfloor)).astype(np.uint8)
         om, oq = kernels.fv_step_variable(
-            self.q, self.m, self.act, Fx0, Fy0, Fx1, Fy1, s0, s1, self.Kx * fx, self.Ky * fy,
+            self.q, self.m, act_now, Fx0, Fy0, Fx1, Fy1, s0, s1, self.Kx * fx, self.Ky * fy,
             Wy0, Wy1, g.periodic_x, self.scheme.order, self.scheme.lim, dt, cw, dq, q1, m1,
             c1, self.mfloor,
         )
         self.discharged_m += om
         self.discharged_q += oq
+        self.merged += merge_thin(self.q, self.m, p.active, self.mfloor, g.V)
         self.redistributed += redistribute(self.q, self.m, p.active, self.mfloor, g.V)
         c[...] = np.where(self.m > self.mfloor, self.q / np.where(self.m > 0, self.m, 1.0), 0.0)
         d = np.abs(c - old)[p.active]
@@ -195,6 +202,43 @@ class FVVariableStepper(FVStepper):
 
 
 _NEIGHBOURS = ((0, 1), (0, -1), (1, 0), (-1, 0))
+
+
+#: Fill ``m / V`` below which a cell is merged with its host cell (:func:`merge_thin`).
+THIN_FILL = 0.1
+
+
+def merge_thin(q, m, active, mfloor, V, thin: float = THIN_FILL) -> float:
+    """Merge thin cells with their host cell in place: one concentration per merged group.
+
+    A thin cell (``mfloor < m < thin V``; the free surface of an emptying vessel) can pass far
+    more volume in one step than it holds, so its explicit update amplifies any error by about
+    ``dt sum|F_out| / m`` per step. As in cut-cell finite-volume methods, each thin cell is
+    merged with its host, the nearest material cell at least half full (``m >= V / 2``): the
+    group's fines and bulk volumes are pooled and every member gets the pooled concentration.
+    Totals are exact (to round-off) and the pooled concentration is a convex combination of
+    the members' when each member is in bounds. Returns the fines volume moved (sum |change|).
+    """
+    from scipy.ndimage import distance_transform_edt
+
+    half = active & (m >= 0.5 * V)
+    thin_c = active & (m > mfloor) & (m < thin * V)
+    if not thin_c.any() or not half.any():
+        return 0.0
+    _, (hi, hj) = distance_transform_edt(~half, return_indices=True)
+    ny, nx = q.shape
+    host = hi * nx + hj
+    member = thin_c | half
+    ids = np.where(thin_c, host, np.arange(ny * nx).reshape(ny, nx))[member]
+    qs = np.bincount(ids, weights=q[member], minlength=ny * nx)
+    ms = np.bincount(ids, weights=m[member], minlength=ny * nx)
+    grouped = np.bincount(ids, minlength=ny * nx) > 1
+    sel = member & grouped[np.where(thin_c, host, np.arange(ny * nx).reshape(ny, nx))]
+    gid = np.where(thin_c, host, np.arange(ny * nx).reshape(ny, nx))[sel]
+    new = qs[gid] / ms[gid] * m[sel]
+    moved = float(np.abs(new - q[sel]).sum())
+    q[sel] = new
+    return moved
 
 
 def redistribute(q, m, active, mfloor, V=None, sweeps: int = 8) -> float:

@@ -1,0 +1,259 @@
+"""Hopper discharge segregation: ADS runs on transient FEM hopper fields, discharged samples,
+x_i/x_f curves, the S calibration and its synthetic-twin reference.
+
+The ADS equation (paper eq. 5) is solved by :func:`granseg.ads.solve` on the contract flow file
+of a hopper (axisymmetric ``x = r``, ``y = z``; transient material fraction with a descending
+free surface; outlet cells). The solver accumulates the bulk and fines volumes that leave through
+the outlet, ``M(t)`` and ``Q(t)`` (here as fractions of the initial bulk volume). A discharged
+*sample* ``i`` is the material leaving between ``M = i dM`` and ``(i + 1) dM``; its fines mass
+fraction is ``x_i = (Q(M_{i+1}) - Q(M_i)) / dM`` (equal particle densities: volume and mass
+fractions coincide, as for the paper's glass beads), reported as ``x_i / x_f`` against the sample's
+mid-point ``M / M_total`` (``M_total`` = initial load, as in the paper's Fig. 8). ``Q(M)`` is
+linear between output instants.
+
+Geometry: ``axisymmetric`` (default) keeps the r-weighted balance of the export (cell volume
+``2 pi r dr dz``); ``planar`` re-labels the same r-z field as a planar 2-D section (the paper's
+treatment), so a cell's weight no longer grows with ``r``.
+
+Calibration error (paper Fig. 9): the mean absolute difference of ``x_i / x_f`` between a model
+curve and a reference curve, the model linearly interpolated at the reference points inside the
+model's range of ``M / M_total``.
+
+Diffusivity: a configured scalar, or ``D = A <gamma> d^2`` with ``<gamma>`` the volume- and
+time-averaged strain-rate magnitude over the flowing cells (``gamma >= gamma_min``), ``d`` the
+mean particle diameter and ``A`` a dimensionless coefficient of the shear-induced
+self-diffusion correlation (Bridgwater 1980, Powder Technol. 25, 165; Utter & Behringer 2004,
+Phys. Rev. E 69, 031308: ``A ~ 0.04-0.11``). The ADS takes a scalar ``D``; a spatially varying
+``D(x)`` is not implemented.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from . import ads, io
+from .errors import ContractError, ParameterError
+
+#: Columns of a discharge curve CSV.
+CURVE_COLUMNS = ("mass_fraction_discharged", "fines_ratio")
+GEOMETRIES = ("axisymmetric", "planar")
+
+
+def open_flow(flow) -> xr.Dataset:
+    """The flow file ``flow`` (path or dataset) loaded into memory."""
+    if isinstance(flow, xr.Dataset):
+        return flow
+    with xr.open_dataset(flow) as ds:
+        return ds.load()
+
+
+def section_flow(flow, geometry: str = "axisymmetric") -> xr.Dataset:
+    """The hopper flow dataset with ``geometry`` set: ``axisymmetric`` (as exported) or
+    ``planar`` (the same r-z field read as a planar 2-D section, the paper's treatment)."""
+    if geometry not in GEOMETRIES:
+        raise ParameterError(f"geometry must be one of {GEOMETRIES}, got {geometry!r}")
+    ds = open_flow(flow).copy()
+    ds.attrs["geometry"] = geometry
+    return ds
+
+
+def refine_flow(flow, factor: int) -> xr.Dataset:
+    """The flow on a grid ``factor`` times finer in x and y (integer >= 1), for a reference run.
+
+    Velocities and material fraction are interpolated linearly (constant beyond the outermost
+    centres); a fine cell is an outlet cell when its parent coarse cell is.
+    """
+    if int(factor) != factor or factor < 1:
+        raise ParameterError(f"refinement factor must be a positive integer, got {factor!r}")
+    factor = int(factor)
+    ds = open_flow(flow)
+    if factor == 1:
+        return ds
+
+    def fine(c):
+        h = float(c[1] - c[0])
+        return c[0] - h / 2 + h / factor * (np.arange(c.size * factor) + 0.5)
+
+    x, y = ds.x.values, ds.y.values
+    xf, yf = fine(x), fine(y)
+    xi, yi = np.clip(xf, x[0], x[-1]), np.clip(yf, y[0], y[-1])
+    out = ds[["velocity_x", "velocity_y", "material_fraction"]].interp(
+        x=xr.DataArray(xi, dims="x"), y=xr.DataArray(yi, dims="y"))
+    time = ds.time.values if "time" in ds.dims else None
+    outlet = None
+    if "outlet" in ds:
+        outlet = np.repeat(np.repeat(ds.outlet.values, factor, axis=0), factor, axis=1)
+    keep = {k: v for k, v in ds.attrs.items()
+            if k not in ("Conventions", "title", "source", "history", "references")}
+    keep.pop("geometry", None)
+    keep.pop("periodic", None)
+    return io.flow_dataset(
+        xf, yf, out.velocity_x.values, out.velocity_y.values,
+        np.clip(out.material_fraction.values, 0.0, 1.0), time=time, outlet=outlet,
+        geometry=ds.attrs.get("geometry", "axisymmetric"),
+        title=f"{ds.attrs.get('title', 'flow')} refined {factor}x", what="refined flow field",
+        **{**keep, "refinement_factor": factor},
+    )
+
+
+def shear_diffusivity(flow, *, coefficient: float, diameter: float,
+                      gamma_min: float = 0.1) -> tuple[float, float]:
+    """``(D, <gamma>)``: ``D = A <gamma> d^2`` (m^2/s) from the flow's strain-rate magnitude.
+
+    ``<gamma>`` (1/s) is the volume-weighted mean over all samples of the cells holding material
+    (``material_fraction >= 0.5``) whose strain-rate magnitude is at least ``gamma_min``.
+    """
+    for name, v in (("coefficient", coefficient), ("diameter", diameter)):
+        if not np.isfinite(v) or v <= 0:
+            raise ParameterError(f"{name} must be a positive number, got {v!r}")
+    f = ads.solver.as_flow(open_flow(flow))
+    grid = ads.grid.Grid(f.x, f.y, f.geometry, f.periodic_x)
+    num = den = 0.0
+    for k in range(f.velocity_x.shape[0]):
+        act = f.material_fraction[k] >= 0.5
+        _, oy = grid.open_faces(act)
+        g = grid.face_shear(f.velocity_x[k], f.velocity_y[k], act, oy, "magnitude")
+        gc = 0.5 * (g[1:, :] + g[:-1, :])
+        sel = act & (gc >= gamma_min)
+        num += float((gc * grid.V)[sel].sum())
+        den += float(grid.V[sel].sum())
+    if den == 0:
+        raise ContractError(f"no material cell has a strain rate >= {gamma_min!r} 1/s")
+    mean = num / den
+    return coefficient * mean * diameter**2, mean
+
+
+def run_discharge(flow, *, diffusivity: float, percolation_length: float, initial_fines: float,
+                  geometry: str = "axisymmetric", output_every: float = 0.05,
+                  scheme: str | None = None, progress=None) -> xr.Dataset:
+    """ADS run over the whole transient hopper field (t = 0 to its last sample).
+
+    Returns the :func:`granseg.ads.solve` dataset (``concentration_small``,
+    ``discharged_mass_fraction``, ``discharged_fines_fraction``) with ``geometry`` recorded.
+    """
+    ds = section_flow(flow, geometry)
+    if "time" not in ds.dims or ds.sizes["time"] < 2:
+        raise ContractError("hopper discharge needs a transient flow field (>= 2 time samples)")
+    t_end = float(ds.time.values[-1])
+    kw = {} if scheme is None else {"scheme": scheme}
+    out = ads.solve(ds, diffusivity=diffusivity, percolation_length=percolation_length,
+                    initial_fines=initial_fines, t_end=t_end, output_every=output_every,
+                    progress=progress, **kw)
+    out.attrs["hopper_geometry_treatment"] = geometry
+    return out
+
+
+def cumulative(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:
+    """Cumulative discharged bulk and fines volumes ``M(t), Q(t)`` (fractions of the initial
+    bulk volume) at the output instants of an ADS result."""
+    m = np.asarray(ds["discharged_mass_fraction"].values, float)
+    f = np.asarray(ds["discharged_fines_fraction"].values, float)
+    if not np.all(np.isfinite(m)):
+        raise ContractError("ADS result has no discharge (single-snapshot flow field?)")
+    dm = np.diff(m, prepend=0.0)
+    q = np.cumsum(np.where(dm > 0, np.nan_to_num(f) * dm, 0.0))
+    return m, q
+
+
+def discharge_samples(ds: xr.Dataset, sample_fraction: float,
+                      initial_fines: float | None = None) -> dict[str, np.ndarray]:
+    """Discharged samples of size ``sample_fraction`` of the initial load.
+
+    Returns arrays ``m_start``, ``m_end``, ``m_mid`` (``M / M_total``), ``fines`` (``x_i``) and
+    ``fines_ratio`` (``x_i / x_f``). ``initial_fines`` (``x_f``) defaults to the run's
+    ``initial_fines`` attribute. Only complete samples are returned.
+    """
+    if not 0 < sample_fraction < 1:
+        raise ParameterError(f"sample_fraction must lie in (0, 1), got {sample_fraction!r}")
+    xf = float(ds.attrs["initial_fines"] if initial_fines is None else initial_fines)
+    if not 0 < xf <= 1:
+        raise ParameterError(f"initial fines fraction must lie in (0, 1], got {xf!r}")
+    m, q = cumulative(ds)
+    n = int(np.floor(m[-1] / sample_fraction * (1 + 1e-12)))
+    edges = sample_fraction * np.arange(n + 1)
+    mm, keep = np.maximum.accumulate(m), np.r_[True, np.diff(np.maximum.accumulate(m)) > 0]
+    qe = np.interp(edges, mm[keep], q[keep])
+    fines = np.diff(qe) / sample_fraction
+    return {"m_start": edges[:-1], "m_end": edges[1:], "m_mid": 0.5 * (edges[:-1] + edges[1:]),
+            "fines": fines, "fines_ratio": fines / xf}
+
+
+def mean_abs_difference(m, x, ref_m, ref_x) -> float:
+    """Mean ``|x_model - x_ref|`` over the reference points inside the model's range of ``m``."""
+    m, x, ref_m, ref_x = (np.asarray(a, float) for a in (m, x, ref_m, ref_x))
+    inside = (ref_m >= m.min()) & (ref_m <= m.max())
+    if not inside.any():
+        raise ParameterError("the reference curve does not overlap the model's discharged range "
+                             f"[{m.min():.3g}, {m.max():.3g}]")
+    return float(np.mean(np.abs(np.interp(ref_m[inside], m, x) - ref_x[inside])))
+
+
+def calibrate(percolation_lengths, errors) -> dict:
+    """Optimum of a sweep: ``{"S_opt", "error_opt", "index", "step"}`` (``step`` = the largest
+    spacing of the sweep next to the optimum, m)."""
+    s = np.asarray(percolation_lengths, float)
+    e = np.asarray(errors, float)
+    if s.size != e.size or s.size == 0 or not np.all(np.isfinite(e)):
+        raise ParameterError(f"calibration needs finite errors for every S, got {e.tolist()!r}")
+    order = np.argsort(s)
+    s, e = s[order], e[order]
+    i = int(np.argmin(e))
+    near = [abs(s[j] - s[i]) for j in (i - 1, i + 1) if 0 <= j < s.size]
+    return {"S_opt": float(s[i]), "error_opt": float(e[i]), "index": i,
+            "step": float(max(near)) if near else 0.0}
+
+
+def add_noise(x, noise: float, seed: int) -> np.ndarray:
+    """``x`` plus Gaussian noise of standard deviation ``noise`` (seeded, reproducible)."""
+    if not np.isfinite(noise) or noise < 0:
+        raise ParameterError(f"noise must be a non-negative number, got {noise!r}")
+    return np.asarray(x, float) + noise * np.random.default_rng(seed).standard_normal(np.size(x))
+
+
+def write_curve_csv(path, m, x, header: dict) -> Path:
+    """Write a discharge curve with ``# key: value`` provenance lines (``source`` required)."""
+    if "source" not in header:
+        raise ParameterError("a reference curve needs a 'source' provenance line")
+    lines = [f"# {k}: {' '.join(str(v).split())}" for k, v in header.items()]
+    lines.append(",".join(CURVE_COLUMNS))
+    lines += [f"{a:.8g},{b:.8g}" for a, b in zip(m, x, strict=True)]
+    return io.write_text("\n".join(lines) + "\n", path)
+
+
+def read_curve_csv(path) -> tuple[np.ndarray, np.ndarray, dict]:
+    """``(m, x, header)`` of a discharge-curve CSV; a missing ``# source:`` line or bad columns
+    raise :class:`ContractError`."""
+    header, rows, cols = {}, [], None
+    for n, line in enumerate(Path(path).read_text().splitlines(), 1):
+        s = line.strip()
+        if not s:
+            continue
+        if s.startswith("#"):
+            k, _, v = s[1:].partition(":")
+            header[k.strip()] = v.strip()
+        elif cols is None:
+            cols = tuple(c.strip() for c in s.split(","))
+            if cols != CURVE_COLUMNS:
+                raise ContractError(f"{path}: columns {cols!r}, expected {CURVE_COLUMNS!r}")
+        else:
+            try:
+                rows.append([float(v) for v in s.split(",")])
+            except ValueError:
+                raise ContractError(f"{path}: line {n} is not two numbers: {s!r}") from None
+    if "source" not in header:
+        raise ContractError(f"{path}: no '# source: ...' provenance line")
+    if not rows:
+        raise ContractError(f"{path}: no data rows")
+    a = np.asarray(rows, float)
+    return a[:, 0], a[:, 1], header
+
+
+def reference_kind(header: dict) -> str:
+    """A one-line label of a reference curve for figure legends."""
+    if header.get("kind", "").startswith("synthetic"):
+        return (f"synthetic twin, S = {float(header['percolation_length_m']) * 1e3:g} mm, "
+                f"noise {header.get('noise', '?')}")
+    return f"{header.get('kind', 'reference')}: {header['source']}"

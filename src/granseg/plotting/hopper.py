@@ -1,0 +1,110 @@
+"""Hopper figures: x_i/x_f vs M/M_total (paper Figs. 8, 11, 12), the S calibration error
+(Fig. 9), concentration snapshots of the discharge (Fig. 10) and the axisymmetric-vs-planar
+comparison. Inputs are the discharge-curve CSVs and ADS results of :mod:`granseg.hopper_ads`."""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+import xarray as xr
+
+from .. import hopper_ads
+
+
+def curves(curves, reference=None, *, title: str, reference_label: str | None = None,
+           compare=None):
+    """x_i/x_f vs M/M_total of model curves ``[(label, m, x), ...]`` with an optional reference
+    ``(m, x)`` drawn as points and labelled by its kind."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.4), constrained_layout=True)
+    for label, m, x in curves:
+        ax.plot(m, x, "-", marker=".", label=label)
+    if reference is not None:
+        ax.plot(reference[0], reference[1], "ks", mfc="none", ms=5,
+                label=f"reference ({reference_label})")
+    else:
+        ax.text(0.02, 0.03, "no measured reference available (Ketterhagen et al. data not "
+                "published with the paper)", transform=ax.transAxes, fontsize=7)
+    ax.axhline(1.0, color="0.6", lw=0.8)
+    ax.set_xlabel("M / M_total (discharged share of the initial load)")
+    ax.set_ylabel("x_i / x_f")
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=7)
+    return fig
+
+
+def calibration(result: dict):
+    """Mean |x_i/x_f - reference| vs S with the optimum marked (paper Fig. 9)."""
+    s = np.asarray(result["percolation_lengths"]) * 1e3
+    e = np.asarray(result["errors"])
+    o = np.argsort(s)
+    fig, ax = plt.subplots(figsize=(5.6, 4.0), constrained_layout=True)
+    ax.plot(s[o], e[o], "o-")
+    ax.plot(result["S_opt"] * 1e3, result["error_opt"], "r*", ms=14,
+            label=f"optimum S = {result['S_opt'] * 1e3:g} mm")
+    if result.get("synthetic_twin"):
+        ax.axvline(result["twin_S"] * 1e3, color="k", ls="--", lw=0.8,
+                   label=f"twin's S = {result['twin_S'] * 1e3:g} mm")
+    ax.set_xlabel("percolation length S (mm)")
+    ax.set_ylabel("mean |x_i/x_f - reference|")
+    ax.set_title(f"reference: {result['reference_kind']}", fontsize=8)
+    ax.legend(fontsize=8)
+    return fig
+
+
+def snapshot_times(ds: xr.Dataset, fractions) -> list[float]:
+    """Output instants at which the discharged share first reaches each of ``fractions``."""
+    m = ds["discharged_mass_fraction"].values
+    t = ds.time.values
+    return [float(t[min(int(np.searchsorted(m, f)), t.size - 1)]) for f in fractions]
+
+
+def snapshots(ds: xr.Dataset, fractions, *, title: str):
+    """c_s(r, z) at the given discharged shares, mirrored about the axis (paper Fig. 10)."""
+    times = snapshot_times(ds, fractions)
+    r, z = ds.x.values, ds.y.values
+    rr = np.concatenate([-r[::-1], r])
+    fig, axes = plt.subplots(1, len(times), figsize=(2.2 * len(times) + 1.0, 4.2),
+                             constrained_layout=True, sharey=True)
+    axes = np.atleast_1d(axes)
+    c0 = float(ds.attrs["initial_fines"])
+    vmax = max(2 * c0, float(np.nanmax(ds["concentration_small"].values)))
+    im = None
+    m = ds["discharged_mass_fraction"].values
+    for ax, t in zip(axes, times, strict=True):
+        k = int(np.argmin(np.abs(ds.time.values - t)))
+        c = ds["concentration_small"].values[k]
+        im = ax.pcolormesh(rr * 1e3, z * 1e3, np.concatenate([c[:, ::-1], c], axis=1),
+                           vmin=0, vmax=vmax, cmap="viridis", shading="auto")
+        ax.set_aspect("equal")
+        ax.set_title(f"t = {t:.2f} s\nM/M_total = {m[k]:.2f}", fontsize=8)
+        ax.set_xlabel("r (mm)")
+    axes[0].set_ylabel("z (mm)")
+    fig.colorbar(im, ax=axes, label="c_s (small-particle concentration)", shrink=0.8)
+    fig.suptitle(title, fontsize=9)
+    return fig
+
+
+def geometry_comparison(pairs):
+    """x_i/x_f of the axisymmetric and planar balances, per hopper: ``[(scene, axi, planar)]``
+    with ``axi``/``planar`` = ``(m, x)``; returns the figure and table rows."""
+    fig, axes = plt.subplots(1, len(pairs), figsize=(4.6 * len(pairs), 4.0),
+                             constrained_layout=True, squeeze=False)
+    rows = []
+    for ax, (scene, axi, pla) in zip(axes[0], pairs, strict=True):
+        ax.plot(*axi, "o-", ms=3, label="axisymmetric (r-weighted)")
+        ax.plot(*pla, "s--", ms=3, label="planar 2-D section (paper)")
+        n = min(len(axi[0]), len(pla[0]))
+        d = np.abs(np.asarray(axi[1][:n]) - np.asarray(pla[1][:n]))
+        rows.append({"scene": scene, "samples": n, "mean_abs_difference": float(d.mean()),
+                     "max_abs_difference": float(d.max())})
+        ax.axhline(1.0, color="0.6", lw=0.8)
+        ax.set_title(f"{scene}: mean |difference| = {d.mean():.3f}", fontsize=9)
+        ax.set_xlabel("M / M_total")
+        ax.set_ylabel("x_i / x_f")
+        ax.legend(fontsize=7)
+    return fig, rows
+
+
+def read_curve(path):
+    """``(m, x, header)`` of a curve CSV (re-exported for scripts)."""
+    return hopper_ads.read_curve_csv(path)

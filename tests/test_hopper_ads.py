@@ -1,0 +1,105 @@
+"""Discharged samples, x_i/x_f, the reference CSV contract, the S calibration and its
+synthetic-twin recovery, on the small synthetic emptying vessel of test_hopper_ads_solver."""
+
+import numpy as np
+import pytest
+from test_hopper_ads_solver import funnel_vessel
+
+from granseg import hopper_ads
+from granseg.errors import ContractError, ParameterError
+
+
+@pytest.fixture(scope="module")
+def vessel():
+    return funnel_vessel(t_last=6.0)
+
+
+def run(flow, S, c0=0.2, geometry="axisymmetric", D=1e-8):
+    return hopper_ads.run_discharge(flow, diffusivity=D, percolation_length=S,
+                                    initial_fines=c0, geometry=geometry, output_every=0.1)
+
+
+def test_samples_account_for_every_species_over_the_discharge(vessel):
+    ds = run(vessel, 1e-3)
+    s = hopper_ads.discharge_samples(ds, 0.05)
+    assert s["m_mid"].size == int(ds["discharged_mass_fraction"].values[-1] / 0.05)
+    m, q = hopper_ads.cumulative(ds)
+    # fines in the samples + the rest of the discharge + fines left in the vessel = initial
+    V = 2 * np.pi * ds.x.values[None, :] * 1e-6 * np.ones((ds.sizes["y"], 1))
+    c_end = np.nan_to_num(ds["concentration_small"].values[-1])
+    phi_end = vessel["material_fraction"].values[-1]
+    total = float((0.2 * vessel["material_fraction"].values[0] * V).sum())
+    inside = float((c_end * phi_end * V).sum())
+    out = q[-1] * float((vessel["material_fraction"].values[0] * V).sum())
+    assert (inside + out) / total == pytest.approx(1.0, abs=5e-3)
+    assert abs(ds.attrs["fines_relative_change"]) < 1e-12
+    # samples tile the discharge: their fines add up to Q at the last complete sample
+    assert np.sum(s["fines"]) * 0.05 == pytest.approx(np.interp(s["m_end"][-1], m, q), rel=1e-9)
+
+
+def test_planar_and_axisymmetric_balances_differ(vessel):
+    a = hopper_ads.discharge_samples(run(vessel, 1e-3), 0.05)
+    p = hopper_ads.discharge_samples(run(vessel, 1e-3, geometry="planar"), 0.05)
+    n = min(a["m_mid"].size, p["m_mid"].size)
+    assert np.max(np.abs(a["fines_ratio"][:n] - p["fines_ratio"][:n])) > 1e-3
+
+
+def test_percolation_enriches_the_first_samples_and_depends_on_S(vessel):
+    x0 = hopper_ads.discharge_samples(run(vessel, 0.0), 0.05)["fines_ratio"]
+    x1 = hopper_ads.discharge_samples(run(vessel, 2e-3), 0.05)["fines_ratio"]
+    np.testing.assert_allclose(x0, 1.0, atol=1e-6)  # no segregation: every sample is the load
+    assert x1[0] > 1.01  # fines percolate towards the outlet and leave first
+
+
+def test_synthetic_twin_recovers_S_within_one_sweep_step(vessel, tmp_path):
+    """The twin: the model on a 2x finer grid at S = 1.5 mm plus seeded noise; the sweep on the
+    coarse grid must find its optimum within one sweep step of 1.5 mm."""
+    fine = hopper_ads.refine_flow(vessel, 2)
+    twin = hopper_ads.discharge_samples(run(fine, 1.5e-3), 0.05)
+    x = hopper_ads.add_noise(twin["fines_ratio"], 0.005, seed=7)
+    path = hopper_ads.write_curve_csv(tmp_path / "twin.csv", twin["m_mid"], x, {
+        "source": "synthetic twin (test)", "kind": "synthetic twin",
+        "percolation_length_m": 1.5e-3, "noise": "0.005"})
+    rm, rx, header = hopper_ads.read_curve_csv(path)
+    sweep = [0.0, 0.5e-3, 1.0e-3, 1.5e-3, 2.0e-3, 3.0e-3]
+    errors = []
+    for S in sweep:
+        s = hopper_ads.discharge_samples(run(vessel, S), 0.05)
+        errors.append(hopper_ads.mean_abs_difference(s["m_mid"], s["fines_ratio"], rm, rx))
+    opt = hopper_ads.calibrate(sweep, errors)
+    assert abs(opt["S_opt"] - 1.5e-3) <= opt["step"]
+    assert errors[0] > 2 * opt["error_opt"]  # the sweep discriminates
+    assert "synthetic twin, S = 1.5 mm" in hopper_ads.reference_kind(header)
+
+
+def test_refined_flow_keeps_volume_and_outlet(vessel):
+    fine = hopper_ads.refine_flow(vessel, 2)
+    assert fine.sizes["x"] == 2 * vessel.sizes["x"] and fine.attrs["geometry"] == "axisymmetric"
+    assert int(fine.outlet.values.sum()) == 4 * int(vessel.outlet.values.sum())
+
+
+def test_shear_diffusivity_is_A_gamma_d2(vessel):
+    D, g = hopper_ads.shear_diffusivity(vessel, coefficient=0.1, diameter=2e-3, gamma_min=0.0)
+    assert g > 0 and D == pytest.approx(0.1 * g * 4e-6)
+
+
+def test_reference_without_provenance_is_rejected(tmp_path):
+    p = tmp_path / "ref.csv"
+    p.write_text("mass_fraction_discharged,fines_ratio\n0.1,1.0\n")
+    with pytest.raises(ContractError, match="source"):
+        hopper_ads.read_curve_csv(p)
+    p.write_text("# source: x\nm,x\n0.1,1.0\n")
+    with pytest.raises(ContractError, match="columns"):
+        hopper_ads.read_curve_csv(p)
+
+
+@pytest.mark.parametrize("bad", [{"sample_fraction": 0.0}, {"sample_fraction": 1.5}])
+def test_bad_sample_size_one_line_error(vessel, bad):
+    ds = run(vessel, 1e-3)
+    with pytest.raises(ParameterError, match="sample_fraction"):
+        hopper_ads.discharge_samples(ds, **bad)
+
+
+def test_single_snapshot_is_refused(vessel):
+    with pytest.raises(ContractError, match="transient"):
+        run(vessel.isel(time=[0]), 1e-3)
