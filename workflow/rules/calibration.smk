@@ -1,0 +1,52 @@
+# Calibration of the percolation length S (paper Figs. 8-9): the sweep runs of the calibration
+# hopper (hopper.smk) against the configured reference curve (a measured CSV under
+# config/reference/, or the pipeline's synthetic twin), error = mean |x_i/x_f - reference|.
+# With the synthetic twin the job fails unless the optimum lies within one sweep step of the
+# twin's S. Needs hopper.smk (included before this file).
+
+
+rule calibrate_percolation_length:
+    message:
+        "Calibration of S on {CAL_SCENE} against the configured reference"
+    input:
+        samples=lambda w: hopper_samples(CAL_SCENE, _sweep_labels()),
+        reference=hopper_reference(CAL_SCENE),
+        code=package_code("hopper_ads.py"),
+    output:
+        calibration=f"results/{CAL_SCENE}/calibration/calibration.json",
+        table=report("results/tables/calibration.csv", caption="../report/calibration.rst",
+                     category="Hopper"),
+        record="results/tables/calibration.yaml",
+    params:
+        percolation_lengths=lambda w: [HOPPER_RUNS[CAL_SCENE][r]["S"] for r in _sweep_labels()],
+        twin_S=HSEG["twin"]["percolation_length"],
+    log:
+        f"results/{CAL_SCENE}/logs/calibrate_percolation_length.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/calibrate_percolation_length.py"
+
+
+rule plot_figure_09:
+    message:
+        "Fig. 9: calibration error vs S"
+    input:
+        calibration=f"results/{CAL_SCENE}/calibration/calibration.json",
+        code=package_code("plotting/hopper.py"),
+    output:
+        png=report("results/figures/fig09.png", caption="../report/fig09.rst", category="Hopper"),
+        pdf="results/figures/fig09.pdf",
+        record="results/figures/fig09.yaml",
+    params:
+        dpi=config["figures"]["dpi"],
+    log:
+        "results/logs/plot_figure_09.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/plot_figure_09.py"

@@ -1,0 +1,303 @@
+# Hopper discharge segregation (granseg.hopper_ads): ADS runs on the transient FEM hopper fields
+# results/<hopper>/flow/fields.nc (one flow per hopper, reused by every run), discharged samples
+# x_i/x_f vs M/M_total, the synthetic-twin reference, predictions at the calibrated S and
+# Figs. 8, 10-12 plus the axisymmetric-vs-planar comparison. The S sweep and Fig. 9 are in
+# calibration.smk. A run label is S in mm, the initial fines fraction and the balance
+# (axi | planar), e.g. S2_c0.1_axi; D comes from the configuration (or the flow's shear rate).
+
+HSEG = config["hopper_segregation"]
+HOPPERS = [s for s in ("hopper55", "hopper15") if s in config["scenes"]]
+CAL_SCENE = HSEG["calibration_scene"]
+GEOM_TAG = {"axisymmetric": "axi", "planar": "planar"}
+HOPPER_CODE_ADS = ["ads", "hopper_ads.py", "io.py"]
+
+
+def hopper_run_label(S, c0, geometry):
+    return f"S{S * 1e3:g}_c{c0:g}_{GEOM_TAG[geometry]}"
+
+
+def _hopper_runs():
+    """Run table {scene: {label: {S, c0, geometry}}}: the S sweep of the calibration case and,
+    for the geometry comparison, both balances of every hopper at its configured S."""
+    runs = {s: {} for s in HOPPERS}
+    if CAL_SCENE in runs:
+        for S in config["scenes"][CAL_SCENE].get("calibration", {}).get("percolation_length", []):
+            c0 = HSEG["calibration_fines"]
+            runs[CAL_SCENE][hopper_run_label(S, c0, HSEG["geometry"])] = {
+                "S": S, "c0": c0, "geometry": HSEG["geometry"]}
+    for s in HOPPERS:
+        S = config["scenes"][s]["segregation"]["percolation_length"]
+        c0 = config["scenes"][s]["segregation"]["fines_fractions"][0]
+        for g in GEOM_TAG:
+            runs[s][hopper_run_label(S, c0, g)] = {"S": S, "c0": c0, "geometry": g}
+    return runs
+
+
+HOPPER_RUNS = _hopper_runs()
+# predictions at the calibrated S: 15 deg / 10 % (Figs. 10-11), 55 deg / 20 %, 50 % (Fig. 12)
+PREDICTIONS = {s: [c for c in config["scenes"][s]["segregation"]["fines_fractions"]
+                   if not (s == CAL_SCENE and c == HSEG["calibration_fines"])] for s in HOPPERS}
+if CAL_SCENE == "hopper55" and "hopper15" in PREDICTIONS:
+    PREDICTIONS["hopper15"] = config["scenes"]["hopper15"]["segregation"]["fines_fractions"]
+
+
+def hopper_diffusivity(scene):
+    """Rule params describing D: the configured value, or the shear-rate model's settings."""
+    d = HSEG["diffusivity"]
+    seg = config["scenes"][scene]["segregation"]
+    if d["model"] == "config":
+        return {"model": "config", "value": seg["diffusivity"]}
+    p = config["scenes"][scene]["particles"]
+    return {"model": "shear", "coefficient": d["coefficient"], "gamma_min": d["gamma_min"],
+            "diameter": 0.5 * (p["d_small"] + p["d_large"])}
+
+
+def hopper_reference(scene):
+    """The configured measured reference of ``scene`` or, if none, the pipeline's synthetic twin."""
+    path = config["scenes"][scene].get("reference", {}).get("discharge")
+    if path:
+        return reference_file(path)
+    return [f"results/{scene}/reference/synthetic_twin.csv"]
+
+
+def hopper_samples(scene, labels):
+    return [f"results/{scene}/segregation/{r}/samples.csv" for r in labels]
+
+
+def hopper_targets():
+    """Final targets of the hopper segregation (Figs. 8-12, geometry comparison, calibration)."""
+    if CAL_SCENE not in HOPPERS:
+        return []
+    out = (figure("fig08") + figure("fig09") + figure("hopper_geometry")
+           + ["results/tables/calibration.csv", "results/tables/hopper_geometry.csv"])
+    if "hopper15" in HOPPERS:
+        out += figure("fig10") + figure("fig11")
+    if CAL_SCENE == "hopper55" and PREDICTIONS.get("hopper55"):
+        out += figure("fig12")
+    return out
+
+
+_HOPPER_RESOURCES = dict(mem_mb=3000, runtime=30)
+
+
+rule hopper_ads_run:
+    message:
+        "ADS discharge run {wildcards.hrun} of {wildcards.scene}"
+    input:
+        flow="results/{scene}/flow/fields.nc",
+        code=package_code(*HOPPER_CODE_ADS),
+    output:
+        concentration="results/{scene}/segregation/{hrun}/concentration.nc",
+        samples="results/{scene}/segregation/{hrun}/samples.csv",
+        record="results/{scene}/segregation/{hrun}/samples.yaml",
+    wildcard_constraints:
+        scene=_alternatives(HOPPERS),
+        hrun=_alternatives(sorted({r for s in HOPPER_RUNS.values() for r in s})),
+    params:
+        run=lambda w: HOPPER_RUNS[w.scene][w.hrun],
+        diffusivity=lambda w: hopper_diffusivity(w.scene),
+        sample_fraction=HSEG["sample_fraction"],
+        output_every=HSEG["output_every"],
+        scheme=HSEG["scheme"],
+        refine=1,
+    log:
+        "results/{scene}/logs/hopper_ads_run/{hrun}.log",
+    benchmark:
+        "results/{scene}/benchmarks/hopper_ads_run/{hrun}.tsv"
+    threads: 1
+    resources:
+        **_HOPPER_RESOURCES,
+    script:
+        "../scripts/run_hopper_ads.py"
+
+
+rule hopper_synthetic_twin:
+    message:
+        "Synthetic-twin reference of {wildcards.scene}: finer ADS grid, known S, seeded noise"
+    input:
+        flow="results/{scene}/flow/fields.nc",
+        code=package_code(*HOPPER_CODE_ADS),
+    output:
+        concentration="results/{scene}/reference/twin_concentration.nc",
+        samples="results/{scene}/reference/twin_samples.csv",
+        reference="results/{scene}/reference/synthetic_twin.csv",
+        record="results/{scene}/reference/synthetic_twin.yaml",
+    wildcard_constraints:
+        scene=_alternatives(HOPPERS),
+    params:
+        run=lambda w: {"S": HSEG["twin"]["percolation_length"], "c0": HSEG["calibration_fines"],
+                       "geometry": HSEG["geometry"]},
+        diffusivity=lambda w: hopper_diffusivity(w.scene),
+        sample_fraction=HSEG["sample_fraction"],
+        output_every=HSEG["output_every"],
+        scheme=HSEG["scheme"],
+        refine=HSEG["twin"]["refine"],
+        noise=HSEG["twin"]["noise"],
+        seed=HSEG["twin"]["seed"],
+    log:
+        "results/{scene}/logs/hopper_synthetic_twin.log",
+    benchmark:
+        "results/{scene}/benchmarks/hopper_synthetic_twin.tsv"
+    threads: 1
+    resources:
+        mem_mb=6000,
+        runtime=60,
+    script:
+        "../scripts/run_hopper_ads.py"
+
+
+rule hopper_prediction:
+    message:
+        "ADS prediction of {wildcards.scene}, fines {wildcards.c0}, at the calibrated S"
+    input:
+        flow="results/{scene}/flow/fields.nc",
+        calibration=f"results/{CAL_SCENE}/calibration/calibration.json",
+        code=package_code(*HOPPER_CODE_ADS),
+    output:
+        concentration="results/{scene}/prediction/c{c0}/concentration.nc",
+        samples="results/{scene}/prediction/c{c0}/samples.csv",
+        record="results/{scene}/prediction/c{c0}/samples.yaml",
+    wildcard_constraints:
+        scene=_alternatives(HOPPERS),
+        c0=r"[0-9.]+",
+    params:
+        run=lambda w: {"S": "calibrated", "c0": float(w.c0), "geometry": HSEG["geometry"]},
+        diffusivity=lambda w: hopper_diffusivity(w.scene),
+        sample_fraction=HSEG["sample_fraction"],
+        output_every=HSEG["output_every"],
+        scheme=HSEG["scheme"],
+        refine=1,
+    log:
+        "results/{scene}/logs/hopper_prediction/c{c0}.log",
+    benchmark:
+        "results/{scene}/benchmarks/hopper_prediction/c{c0}.tsv"
+    threads: 1
+    resources:
+        **_HOPPER_RESOURCES,
+    script:
+        "../scripts/run_hopper_ads.py"
+
+
+def _prediction(scene, c0):
+    return f"results/{scene}/prediction/c{c0:g}/samples.csv"
+
+
+def _geometry_runs():
+    out = {}
+    for s in HOPPERS:
+        S = config["scenes"][s]["segregation"]["percolation_length"]
+        c0 = config["scenes"][s]["segregation"]["fines_fractions"][0]
+        out[s] = [hopper_run_label(S, c0, g) for g in GEOM_TAG]
+    return out
+
+
+rule compare_hopper_geometry:
+    message:
+        "Axisymmetric vs planar balance of the hopper runs"
+    input:
+        samples=[f for s, rs in _geometry_runs().items() for f in hopper_samples(s, rs)],
+        code=package_code("hopper_ads.py", "plotting/hopper.py"),
+    output:
+        table=report("results/tables/hopper_geometry.csv",
+                     caption="../report/hopper_geometry_table.rst", category="Hopper"),
+        png=report("results/figures/hopper_geometry.png",
+                   caption="../report/hopper_geometry.rst", category="Hopper"),
+        pdf="results/figures/hopper_geometry.pdf",
+        record="results/figures/hopper_geometry.yaml",
+    params:
+        runs=_geometry_runs(),
+        dpi=config["figures"]["dpi"],
+    log:
+        "results/logs/compare_hopper_geometry.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/plot_hopper_geometry.py"
+
+
+rule plot_figure_10:
+    message:
+        "Fig. 10: snapshots of the 15 deg hopper"
+    input:
+        concentration=lambda w: _prediction("hopper15", PREDICTIONS["hopper15"][0]).replace(
+            "samples.csv", "concentration.nc"),
+        code=package_code("hopper_ads.py", "plotting/hopper.py"),
+    output:
+        png=report("results/figures/fig10.png", caption="../report/fig10.rst", category="Hopper"),
+        pdf="results/figures/fig10.pdf",
+        record="results/figures/fig10.yaml",
+    params:
+        fractions=HSEG["snapshot_fractions"],
+        dpi=config["figures"]["dpi"],
+    log:
+        "results/logs/plot_figure_10.log",
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=5,
+    script:
+        "../scripts/plot_figure_10.py"
+
+
+rule plot_hopper_curves:
+    message:
+        "Fig. {wildcards.fig}: x_i/x_f vs M/M_total"
+    input:
+        samples=lambda w: _curve_inputs(w.fig)["samples"],
+        reference=lambda w: _curve_inputs(w.fig)["reference"],
+        calibration=f"results/{CAL_SCENE}/calibration/calibration.json",
+        code=package_code("hopper_ads.py", "plotting/hopper.py"),
+    output:
+        png=report("results/figures/fig{fig}.png", caption="../report/fig{fig}.rst",
+                   category="Hopper"),
+        pdf="results/figures/fig{fig}.pdf",
+        record="results/figures/fig{fig}.yaml",
+    wildcard_constraints:
+        fig="08|11|12",
+    params:
+        spec=lambda w: _curve_inputs(w.fig)["spec"],
+        dpi=config["figures"]["dpi"],
+    log:
+        "results/logs/plot_figure_{fig}.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/plot_hopper_curves.py"
+
+
+def _curve_inputs(fig):
+    """Samples, references and plot description of Figs. 8, 11 and 12."""
+    if fig == "08":
+        labels = list(_sweep_labels())
+        return {"samples": hopper_samples(CAL_SCENE, labels),
+                "reference": hopper_reference(CAL_SCENE),
+                "spec": {"title": f"{CAL_SCENE}, x_f = {HSEG['calibration_fines']:g}: S sweep",
+                         "labels": [f"S = {HOPPER_RUNS[CAL_SCENE][r]['S'] * 1e3:g} mm"
+                                    for r in labels], "panels": [len(labels)]}}
+    if fig == "11":
+        c0 = PREDICTIONS["hopper15"][0]
+        ref = config["scenes"]["hopper15"].get("reference", {}).get("discharge")
+        s55 = config["scenes"][CAL_SCENE]["segregation"]["percolation_length"]
+        other = hopper_run_label(s55, HSEG["calibration_fines"], HSEG["geometry"])
+        return {"samples": [_prediction("hopper15", c0)] + hopper_samples(CAL_SCENE, [other]),
+                "reference": reference_file(ref),
+                "spec": {"title": f"hopper15, x_f = {c0:g}: prediction at the calibrated S",
+                         "labels": ["15 deg (mass flow), calibrated S",
+                                    f"{CAL_SCENE} (funnel flow), S = {s55 * 1e3:g} mm"],
+                         "panels": [2]}}
+    cs = PREDICTIONS["hopper55"]
+    ref = config["scenes"]["hopper55"].get("reference", {}).get("discharge")
+    return {"samples": [_prediction("hopper55", c) for c in cs], "reference": reference_file(ref),
+            "spec": {"title": "hopper55: predictions at the calibrated S",
+                     "labels": [f"x_f = {c:g}" for c in cs], "panels": [1] * len(cs)}}
+
+
+def _sweep_labels():
+    c0 = HSEG["calibration_fines"]
+    return [hopper_run_label(S, c0, HSEG["geometry"])
+            for S in config["scenes"][CAL_SCENE].get("calibration", {}).get("percolation_length", [])]
+

@@ -1,0 +1,35 @@
+"""S calibration (paper Fig. 9): error of every sweep run against the reference, optimum; with
+the synthetic twin, fail unless the optimum is within one sweep step of the twin's S."""
+
+import json
+
+from granseg import config, hopper_ads, io
+
+sm = snakemake  # noqa: F821 (injected by Snakemake)
+log = config.log_to(sm.log[0])
+p = sm.params
+rm, rx, header = hopper_ads.read_curve_csv(sm.input.reference)
+errors = []
+for S, f in zip(p.percolation_lengths, sm.input.samples, strict=True):
+    m, x, _ = hopper_ads.read_curve_csv(f)
+    errors.append(hopper_ads.mean_abs_difference(m, x, rm, rx))
+    log.info("S = %.4g m: mean |x_i/x_f - reference| = %.4g", S, errors[-1])
+opt = hopper_ads.calibrate(p.percolation_lengths, errors)
+twin = header.get("kind", "").startswith("synthetic")
+result = {**opt, "percolation_lengths": list(p.percolation_lengths), "errors": errors,
+          "reference": sm.input.reference, "reference_kind": hopper_ads.reference_kind(header),
+          "synthetic_twin": twin}
+if twin:
+    s_true = float(header["percolation_length_m"])
+    result["twin_S"] = s_true
+    result["twin_recovered"] = abs(opt["S_opt"] - s_true) <= opt["step"] * (1 + 1e-9)
+    if not result["twin_recovered"]:
+        raise SystemExit(f"calibration: optimum S = {opt['S_opt']:.4g} m is more than one sweep "
+                         f"step ({opt['step']:.3g} m) from the twin's S = {s_true:.4g} m")
+io.write_text(json.dumps(result, indent=2) + "\n", sm.output.calibration)
+rows = ["percolation_length_m,mean_abs_difference"] + [
+    f"{S:.6g},{e:.6g}" for S, e in zip(p.percolation_lengths, errors, strict=True)]
+io.write_text("\n".join(rows) + "\n", sm.output.table)
+config.write_run_record(sm.output.record, params=dict(p), inputs=list(sm.input),
+                        outputs=[sm.output.calibration, sm.output.table])
+log.info("optimum S = %.4g m (error %.4g)", opt["S_opt"], opt["error_opt"])

@@ -1,0 +1,25 @@
+"""Figs. 8, 11, 12: x_i/x_f vs M/M_total of model runs with the configured reference."""
+
+import json
+
+from granseg import config, hopper_ads
+from granseg.plotting import hopper, save_figure
+
+sm = snakemake  # noqa: F821 (injected by Snakemake)
+log = config.log_to(sm.log[0])
+spec = sm.params.spec
+cal = json.loads(open(sm.input.calibration).read())
+curves = []
+for label, f in zip(spec["labels"], sm.input.samples, strict=True):
+    m, x, h = hopper_ads.read_curve_csv(f)
+    curves.append((f"{label} (S = {float(h['percolation_length_m']) * 1e3:.3g} mm)", m, x))
+ref, kind = None, None
+if sm.input.reference:
+    rm, rx, rh = hopper_ads.read_curve_csv(sm.input.reference[0])
+    ref, kind = (rm, rx), hopper_ads.reference_kind(rh)
+title = f"{spec['title']} (calibrated S = {cal['S_opt'] * 1e3:g} mm)"
+fig = hopper.curves(curves, ref, title=title, reference_label=kind)
+save_figure(fig, sm.output.png, sm.output.pdf, dpi=sm.params.dpi)
+config.write_run_record(sm.output.record, params=dict(sm.params), inputs=list(sm.input),
+                        outputs=[sm.output.png, sm.output.pdf])
+log.info("figure written: %s", sm.output.png)
