@@ -29,6 +29,8 @@ include: "workflow/rules/segregation.smk"
 include: "workflow/rules/convergence.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/studies.smk"
+include: "workflow/rules/hopper.smk"
+include: "workflow/rules/calibration.smk"
 
 
 rule all:

@@ -83,4 +83,5 @@ def all_targets():
         + ["results/tables/drum_runs.csv"]
         + fem_targets()
         + studies_targets()
+        + hopper_targets()
     )
