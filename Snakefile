@@ -21,6 +21,7 @@ wildcard_constraints:
     grid=_alternatives(SCALED_GRIDS),
 
 
+include: "workflow/rules/fem_common.smk"
 include: "workflow/rules/mesh.smk"
 include: "workflow/rules/flow.smk"
 include: "workflow/rules/export.smk"

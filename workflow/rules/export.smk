@@ -1,20 +1,10 @@
 # Export of a solved FEM flow onto ADS grids as contract files (linear interpolation on the P2
-# velocity's sub-triangles, as the paper). Hoppers: export_hopper_fields writes the transient
-# axisymmetric contract file (at most export_samples times, outlet mask) with summary.json,
-# discharge.csv (W(t), masses), speed.png and native/flow.pvd. Drum: results/<scene>/flow/fields.nc on the main ADS grid
-# (ads.nx x ads.ny cells over [-R0, R0]^2), and results/<scene>/convergence/<grid>/fields.nc on the
-# scaled grids of the ADS grid study and the Fig. 5 run. Only the export reruns per grid: every
-# grid reads the same solve (native.vtu, summary.json).
-
-
-def ads_cell_size(scene, grid_factor=1.0):
-    """Square ADS cell size (m) of ``scene``'s grid scaled by ``grid_factor``."""
-    s = config["scenes"][scene]
-    nx, ny = gconfig.scaled_grid(s["ads"], grid_factor)
-    if nx != ny:
-        raise ValueError(f"config scenes.{scene}.ads: a FEM export needs nx == ny, got "
-                         f"{nx} x {ny}")
-    return 2.0 * s["geometry"]["radius"] / nx
+# velocity's sub-triangles, as the paper). Drum: results/drum/flow/fields.nc on the main ADS
+# grid (ads.nx x ads.ny cells over [-R0, R0]^2) and results/drum/convergence/<grid>/fields.nc on
+# the scaled grids of the ADS grid study and the Fig. 5 run; only the export reruns per grid,
+# every grid reads the same solve (native.vtu, summary.json). Hoppers: export_hopper_fields
+# writes the transient axisymmetric contract file (at most export_samples times, outlet mask)
+# with summary.json, discharge.csv (W(t), masses), speed.png and native/flow.pvd.
 
 
 rule export_fields:

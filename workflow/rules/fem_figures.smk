@@ -4,24 +4,6 @@
 # rendered as a table figure. Table 1's solves are separate from the flow run that feeds the ADS.
 
 
-def fem_targets():
-    """Final targets of the FEM part: the drum's (when its flow source is fem), Table 1 and each
-    hopper's exported flow and summary."""
-    out = [f"results/{h}/flow/{f}" for h in fem_scenes("hopper")
-           for f in ("fields.nc", "summary.json")]
-    if fem_scenes("drum"):
-        out += figure("fig04") + figure("fem_drum_summary") + ["results/drum/flow/fields.nc"]
-    if table1_scenes():
-        out += figure("table1") + ["results/tables/table1.csv"]
-    return out
-
-
-def table1_scenes():
-    """FEM scenes with Table 1 rows: the drum, and hoppers that configure mesh_levels."""
-    return [s for s in fem_scenes() if s == "drum"
-            or "mesh_levels" in config["scenes"][s]["flow"]["fem"]]
-
-
 rule tabulate_table_01:
     message:
         "Table 1: FEM mesh studies of all scenes"
