@@ -77,7 +77,6 @@ def hopper_targets():
     return out
 
 
-_HOPPER_RESOURCES = dict(mem_mb=3000, runtime=30)
 
 
 rule hopper_ads_run:
@@ -106,7 +105,8 @@ rule hopper_ads_run:
         "results/{scene}/benchmarks/hopper_ads_run/{hrun}.tsv"
     threads: 1
     resources:
-        **_HOPPER_RESOURCES,
+        mem_mb=3000,
+        runtime=30,
     script:
         "../scripts/run_hopper_ads.py"
 
@@ -173,7 +173,8 @@ rule hopper_prediction:
         "results/{scene}/benchmarks/hopper_prediction/c{c0}.tsv"
     threads: 1
     resources:
-        **_HOPPER_RESOURCES,
+        mem_mb=3000,
+        runtime=30,
     script:
         "../scripts/run_hopper_ads.py"
 

@@ -8,7 +8,8 @@ from granseg import config, hopper_ads, io
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 log = config.log_to(sm.log[0])
 p = sm.params
-rm, rx, header = hopper_ads.read_curve_csv(sm.input.reference)
+reference = list(sm.input.reference)[0]
+rm, rx, header = hopper_ads.read_curve_csv(reference)
 errors = []
 for S, f in zip(p.percolation_lengths, sm.input.samples, strict=True):
     m, x, _ = hopper_ads.read_curve_csv(f)
@@ -17,7 +18,7 @@ for S, f in zip(p.percolation_lengths, sm.input.samples, strict=True):
 opt = hopper_ads.calibrate(p.percolation_lengths, errors)
 twin = header.get("kind", "").startswith("synthetic")
 result = {**opt, "percolation_lengths": list(p.percolation_lengths), "errors": errors,
-          "reference": sm.input.reference, "reference_kind": hopper_ads.reference_kind(header),
+          "reference": reference, "reference_kind": hopper_ads.reference_kind(header),
           "synthetic_twin": twin}
 if twin:
     s_true = float(header["percolation_length_m"])
