@@ -65,4 +65,5 @@ hopper_segregation:
   output_every: 0.02             # s
   twin:
     refine: 2
+    noise: 0.001                 # 1, small: a tenth of the load gives a weak segregation signal
   snapshot_fractions: [0.0, 0.05, 0.1]
