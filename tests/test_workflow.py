@@ -144,7 +144,7 @@ def test_editing_S_sweep_reruns_only_segregation_and_figures(workdir):
 
     # A reference CSV, once configured, is an input of Fig. 6 only, and is recorded with it.
     ref = workdir / "config" / "reference" / "dem.csv"
-    ref.parent.mkdir()
+    ref.parent.mkdir(exist_ok=True)
     ref.write_text("# source: synthetic test file\ndelta_over_R0,c_small\n-0.5,0.5\n")
     edited = yaml.safe_load(yaml.safe_dump(MICRO))
     edited["scenes"]["drum"]["reference"] = {"dem_centreline": "config/reference/dem.csv"}
