@@ -12,7 +12,8 @@ cal = json.loads(open(sm.input.calibration).read())
 curves = []
 for label, f in zip(spec["labels"], sm.input.samples, strict=True):
     m, x, h = hopper_ads.read_curve_csv(f)
-    curves.append((f"{label} (S = {float(h['percolation_length_m']) * 1e3:.3g} mm)", m, x))
+    S = f"S = {float(h['percolation_length_m']) * 1e3:.3g} mm"
+    curves.append((label if "S =" in label else f"{label} ({S})", m, x))
 ref, kind = None, None
 if sm.input.reference:
     rm, rx, rh = hopper_ads.read_curve_csv(sm.input.reference[0])

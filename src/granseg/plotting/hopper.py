@@ -15,7 +15,7 @@ def curves(curves, reference=None, *, title: str, reference_label: str | None = 
            compare=None):
     """x_i/x_f vs M/M_total of model curves ``[(label, m, x), ...]`` with an optional reference
     ``(m, x)`` drawn as points and labelled by its kind."""
-    fig, ax = plt.subplots(figsize=(6.4, 4.4), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(9.0, 4.4), constrained_layout=True)
     for label, m, x in curves:
         ax.plot(m, x, "-", marker=".", label=label)
     if reference is not None:
@@ -28,7 +28,7 @@ def curves(curves, reference=None, *, title: str, reference_label: str | None = 
     ax.set_xlabel("M / M_total (discharged share of the initial load)")
     ax.set_ylabel("x_i / x_f")
     ax.set_title(title, fontsize=10)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     return fig
 
 
