@@ -251,7 +251,7 @@ rule plot_hopper_curves:
         calibration=f"results/{CAL_SCENE}/calibration/calibration.json",
         code=package_code("hopper_ads.py", "plotting/hopper.py"),
     output:
-        png=report("results/figures/fig{fig}.png", caption="../report/fig{fig}.rst",
+        png=report("results/figures/fig{fig}.png", caption="../report/hopper_curves.rst",
                    category="Hopper"),
         pdf="results/figures/fig{fig}.pdf",
         record="results/figures/fig{fig}.yaml",
