@@ -91,7 +91,9 @@ def figure_06(ds, radius: float, reference=None):
     """
     fig, ax = plt.subplots(figsize=(4.5, 4.5), layout="constrained")
     z, c, t = centre_line(ds, radius)
-    ax.plot(c, z, "-", color="C0", label=f"ADS (t = {t:g} s)")
+    implicit = ds.attrs.get("steady_solver") == "implicit"
+    label = "ADS, steady (implicit solve)" if implicit else f"ADS (t = {t:g} s)"
+    ax.plot(c, z, "-", color="C0", label=label)
     if reference is not None:
         zr, cr, source = reference
         ax.plot(cr, zr, "o", mfc="none", color="C3", label=f"reference: {source}")
