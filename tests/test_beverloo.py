@@ -38,7 +38,7 @@ def test_beverloo_figure_draws_each_study():
              "discharge_rates_kg_s": list(_rates(1.1, 2.3, 1.5, D0)),
              "beverloo_reference_kg_s": list(_rates(0.58, 2.5, 1.5, D0)), "beverloo_k": 1.5,
              "particle_diameter_m": D, "fitted_exponent": 2.3, "C_at_exponent_2.5": 1.1,
-             "beverloo_C_reference": 0.58}
+             "beverloo_C_reference": 0.58, "orifice_froude": [0.9, 1.0, 1.1]}
     fig = fem_plots.beverloo_figure([study])
     ax = fig.axes[0]
     model = ax.lines[0].get_ydata()
@@ -46,3 +46,26 @@ def test_beverloo_figure_draws_each_study():
     ref = ax.lines[1]  # Beverloo line evaluated on its own abscissae
     a = np.asarray(ref.get_xdata()) * 1e-3
     assert np.allclose(ref.get_ydata(), 0.58 * RHO * np.sqrt(G) * a**2.5)
+
+
+def test_orifice_froude_is_one_for_the_free_fall_arch():
+    """W = rho pi/4 D0^2 sqrt(g D0) (free fall from an arch of height D0/2 over the whole
+    orifice) is Fr = 1; Beverloo's law at C = 0.58, k = 1.5 lies well below it."""
+    D0 = np.array([0.020, 0.025, 0.030])
+    w_arch = RHO * np.pi / 4 * D0**2 * np.sqrt(G * D0)
+    assert np.allclose(hopper.orifice_froude(w_arch, D0, RHO, G), 1.0, rtol=1e-12)
+    fr_bev = hopper.orifice_froude(_rates(0.58, 2.5, 1.5, D0), D0, RHO, G)
+    assert np.allclose(fr_bev, 0.58 * 4 / np.pi * (1 - 1.5 * D / D0) ** 2.5, rtol=1e-12)
+    assert np.all(fr_bev < 0.6)
+
+
+def test_beverloo_figure_draws_the_free_fall_arch():
+    D0 = [0.020, 0.025, 0.030]
+    study = {"scene": "hopper15", "rheology": "drucker_prager", "outlet_diameters_m": D0,
+             "discharge_rates_kg_s": list(_rates(1.1, 2.3, 1.5, D0)),
+             "beverloo_reference_kg_s": list(_rates(0.58, 2.5, 1.5, D0)), "beverloo_k": 1.5,
+             "particle_diameter_m": D, "fitted_exponent": 2.3, "C_at_exponent_2.5": 1.1,
+             "beverloo_C_reference": 0.58}
+    arch = fem_plots.beverloo_figure([study]).axes[0].lines[2]
+    d0 = np.asarray(arch.get_xdata()) * 1e-3 + 1.5 * D
+    assert np.allclose(arch.get_ydata(), RHO * np.sqrt(G) * np.pi / 4 * d0**2.5)

@@ -866,6 +866,17 @@ def _fit_beverloo(D0, W, density, gravity, k, d):
     return float(n), float(np.exp(lnc)), c25
 
 
+def orifice_froude(W, D0, density, gravity):
+    """Mean orifice speed over the free-fall speed, Fr = W / (ρ π D0²/4 √(g D0)).
+
+    Fr = 1 is Hagen's free-fall arch at full bulk density: material falls freely from an arch
+    of height D0/2 (speed √(g D0)) across the whole orifice. Beverloo's C = 0.58 with k = 1.5
+    corresponds to Fr = 0.58 (4/π) (1 − k d/D0)^{5/2}, lower because the measured flow has an
+    empty annulus of width ~k d/2 and dilates at the orifice."""
+    D0 = np.asarray(D0, float)
+    return np.asarray(W, float) / (density * np.pi / 4 * D0**2 * np.sqrt(gravity * D0))
+
+
 def beverloo_study(cfg: HopperConfig, diameters=(0.020, 0.025, 0.030), *, k: float = 1.5,
                    discharged_fraction: float = 0.15, log=None) -> dict:
     """Steady-phase discharge rates for several outlet diameters and the Beverloo fit.
@@ -874,7 +885,8 @@ def beverloo_study(cfg: HopperConfig, diameters=(0.020, 0.025, 0.030), *, k: flo
     steady from the opening on, cf. ``discharge.csv`` of a full run); W is the median over those
     stages. A stage after the opening that fails to converge ends that run at its last converged
     stage (``stages`` and ``end_reasons`` record it); a run needs one stage beyond the opening.
-    Fits: W = C ρ √g (D0 − k d)^n with n free, C at n = 5/2, and the same with k = 0.
+    Fits: W = C ρ √g (D0 − k d)^n with n free, C at n = 5/2, and the same with k = 0; the
+    orifice Froude number of each run and of Beverloo's law (:func:`orifice_froude`).
     """
     rates, walls, spread, stages, reasons = [], [], [], [], []
     for D0 in diameters:
@@ -902,6 +914,11 @@ def beverloo_study(cfg: HopperConfig, diameters=(0.020, 0.025, 0.030), *, k: flo
                   ** 2.5) for d in diameters],
         "beverloo_k": k,
         "particle_diameter_m": cfg.particle_diameter,
+        "orifice_froude": [float(f) for f in orifice_froude(rates, diameters, cfg.density,
+                                                            cfg.gravity)],
+        "beverloo_froude": [float(f) for f in orifice_froude(
+            [0.58 * cfg.density * np.sqrt(cfg.gravity) * (d - k * cfg.particle_diameter) ** 2.5
+             for d in diameters], diameters, cfg.density, cfg.gravity)],
         "fitted_exponent": n,
         "fitted_C_free_exponent": c_fit,
         "C_at_exponent_2.5": c25,

@@ -168,17 +168,21 @@ SUMMARY_COLUMNS = [("quantity", "quantity"), ("value", "value"), ("unit", "unit"
 def beverloo_figure(studies: list[dict]):
     """Steady-phase FEM discharge rate W against ``D0 - k d`` for each hopper study (records of
     :func:`granseg.fem.hopper.beverloo_study`), log-log, with Beverloo's law at C = 0.58 and its
-    ±30 % band (the acceptance band), and each study's fitted exponent and C at exponent 5/2."""
+    ±30 % band (the acceptance band), Hagen's free-fall arch (mean orifice speed √(g D0) over
+    the whole orifice at bulk density, Fr = 1), and each study's fitted exponent, C at exponent
+    5/2 and orifice Froude number Fr = W / (ρ π D0²/4 √(g D0))."""
     fig, ax = plt.subplots(figsize=(6.4, 4.4), constrained_layout=True)
     lo = hi = None
     for s in studies:
         a = np.asarray(s["outlet_diameters_m"]) - s["beverloo_k"] * s["particle_diameter_m"]
         w = np.asarray(s["discharge_rates_kg_s"])
         ref = np.asarray(s["beverloo_reference_kg_s"])
+        fr = s.get("orifice_froude")
         ax.loglog(a * 1e3, w, "o-",
                   label=(f"{s['scene']} FEM ({s.get('rheology', '')}): exponent "
                          f"{s['fitted_exponent']:.2f}, C(5/2) = "
-                         f"{s['C_at_exponent_2.5']:.2f}"))
+                         f"{s['C_at_exponent_2.5']:.2f}"
+                         + (f", Fr = {min(fr):.2f}-{max(fr):.2f}" if fr else "")))
         lo = a.min() if lo is None else min(lo, a.min())
         hi = a.max() if hi is None else max(hi, a.max())
         scale = ref / (s["beverloo_C_reference"] * a**2.5)  # rho sqrt(g), kg m-5/2 s-1
@@ -189,6 +193,11 @@ def beverloo_figure(studies: list[dict]):
         ax.loglog(aa * 1e3, wb, "k--", label=f"Beverloo, C = {c0:g}, k = "
                   f"{studies[0]['beverloo_k']:g}")
         ax.fill_between(aa * 1e3, 0.7 * wb, 1.3 * wb, color="0.85", label="Beverloo ±30 %")
+        # Hagen's free-fall arch (Fr = 1): W = rho pi/4 D0^2 sqrt(g D0), D0 = a + k d
+        k, d = studies[0]["beverloo_k"], studies[0]["particle_diameter_m"]
+        d0 = aa + k * d
+        wf = float(np.mean(scale)) * np.pi / 4 * d0**2.5
+        ax.loglog(aa * 1e3, wf, "k:", label="free-fall arch, Fr = 1 (full orifice, no dilation)")
     for axis in (ax.xaxis, ax.yaxis):
         axis.set_major_formatter(mticker.ScalarFormatter())
         axis.set_minor_formatter(mticker.FormatStrFormatter("%g"))
