@@ -297,10 +297,13 @@ hopper_segregation:
     noise: 0.01                  # 1, standard deviation of Gaussian noise added to x_i/x_f
     seed: 20240                  # seed of that noise
   snapshot_fractions: [0.0, 0.25, 0.5, 0.65, 0.8, 0.95]  # 1, M/M_total of the Fig. 10
-                                 #   snapshots (15 deg): surface material reaches the outlet
-                                 #   near 0.5, the coarse column near 0.65 [measured]
-  surface_tracer:                # Fig. 10: does coarse material leave first? A passive tracer
-                                 #   run (S = 0, same D and flow) marks the surface material
-    depth: 0.01                  # m, tracer layer below the initial free surface [assumed]
+                                 #   snapshots (15 deg), chosen around the arrival of the
+                                 #   surface material and of the coarse column at the outlet
+  surface_tracer:                # Fig. 10 measures (hopper_ads.surface_segregation, excess_order,
+                                 #   arrival_comparison); a passive tracer run (S = 0, same D
+                                 #   and flow) marks the surface material
+    depth: 0.01                  # m, the surface layer: the tracer layer below the initial free
+                                 #   surface, and the band in which Fig. 10 measures where
+                                 #   percolation segregates [assumed]
     tracer_share: 0.05           # 1, surface arrival: first sample with this tracer share [assumed]
     coarse_drop: 0.02            # 1, coarse arrival: first sample with x_i/x_f <= 0.98 [assumed]

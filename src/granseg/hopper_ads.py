@@ -19,12 +19,18 @@ Calibration error (paper Fig. 9): the mean absolute difference of ``x_i / x_f`` 
 curve and a reference curve, the model linearly interpolated at the reference points inside the
 model's range of ``M / M_total``.
 
-Surface tracer (Fig. 10): "large particles leave first" is measured, not asserted, by
-comparing two arrivals at the outlet. The *coarse arrival* is the first discharged sample of a
-segregating run whose ``x_i / x_f`` falls to ``1 - coarse_drop`` or below (coarse-enriched
-material). The *surface arrival* is the first sample of a passive run (``S = 0``, same D, same
-flow) holding at least ``tracer_share`` of material that started within ``depth`` of the free
-surface (:func:`surface_layer`). Both use the same sampling of the discharge.
+Fig. 10 measures: the paper describes segregation "mainly near the free surface where large
+particles tend to roll down the incline towards the hopper centerline ... these large particles
+are discharged first". Each part is measured, not asserted. *Where*: the share of the
+percolation's variance production and composition change within ``depth`` of the free surface
+(:func:`surface_segregation`). *Where to*: the fines concentration of that surface layer on the
+centre line against the wall (same function). *When*: the discharged samples; the excess-weighted
+mean discharge position of the coarse and of the fines excess (:func:`excess_order`); and two
+arrivals at the outlet. The *coarse arrival* is the first discharged sample of a segregating
+run whose ``x_i / x_f`` falls to ``1 - coarse_drop`` or below (coarse-enriched material). The
+*surface arrival* is the first sample of a passive run (``S = 0``, same D, same flow) holding
+at least ``tracer_share`` of material that started within ``depth`` of the free surface
+(:func:`surface_layer`). Both use the same sampling of the discharge.
 
 Late in a discharge the FEM region is cut at the orifice plane (the surface meets the outlet at
 ``r_c``, no material on the axis at ``z = 0``); the export still marks the bottom row of orifice
@@ -362,6 +368,108 @@ def surface_layer(flow, depth: float, threshold: float = 0.5) -> np.ndarray:
         raise ContractError(f"no cell has material_fraction >= {threshold!r}")
     top = np.where(full.any(axis=0), y[::-1][np.argmax(full[::-1], axis=0)] + dy / 2, -np.inf)
     return np.where(full & (y[:, None] >= top[None, :] - depth), 1.0, 0.0)
+
+
+def _flow_at(flow: xr.Dataset, name: str, t: float) -> np.ndarray:
+    """A flow variable at time ``t``, linear between samples (as :func:`granseg.ads.solve`)."""
+    v = flow[name].values
+    if "time" not in flow.dims:
+        return v
+    tf = flow.time.values
+    j = int(np.clip(np.searchsorted(tf, t) - 1, 0, tf.size - 2))
+    a = float(np.clip((t - tf[j]) / (tf[j + 1] - tf[j]), 0.0, 1.0))
+    return (1 - a) * v[j] + a * v[j + 1]
+
+
+def surface_segregation(flow, result: xr.Dataset, depth: float) -> dict:
+    """Where percolation acts in a hopper ADS run, and where it leaves the coarse material
+    (the paper's Fig. 10 description, measured).
+
+    At every output instant of ``result`` the percolation flux through each y-face between two
+    material cells is ``F = S |dv_x/dy| c (1 - c)`` (the solver's ``dvx_dy`` shear by the
+    two-point difference across the face, the face ``c`` the mean of its cells; zero on faces
+    to empty cells, as the solver's closed boundaries). Two densities measure where it
+    segregates:
+
+    * the *variance production* ``-F dc/dy`` at each face: the rate at which percolation
+      builds concentration variance, d/dt ∫ ½(c - c0)² dV, so where segregation creates the
+      pattern (diffusion and the bulk flow only destroy or carry it);
+    * the *composition change rate* ``|dF/dy|`` in each cell (``|dc/dt|`` due to percolation).
+
+    Each is integrated over the cells (the r-weighted volume under the axisymmetric balance,
+    the plane area under the planar one) and the output instants, and its share within
+    ``depth`` of the free surface (the top face of each column's highest material cell) is
+    reported, with the band's share of the material volume for comparison.
+
+    The surface composition across the radius: the fines concentration of the same surface
+    band averaged over its inner third (``r < R_s / 3``, ``R_s`` the outer edge of the
+    material at that instant) and its outer third (``r > 2 R_s / 3``), at every output
+    instant (arrays ``surface_m``, ``surface_fines_centre``, ``surface_fines_wall``).
+    """
+    if not np.isfinite(depth) or depth <= 0:
+        raise ParameterError(f"surface band depth must be a positive number of metres, "
+                             f"got {depth!r}")
+    fl = open_flow(flow)
+    S = float(result.attrs["percolation_length_m"])
+    x, y = result.x.values, result.y.values
+    dx, dy = float(x[1] - x[0]), float(y[1] - y[0])
+    axi = result.attrs.get("hopper_geometry_treatment", "axisymmetric") == "axisymmetric"
+    w = np.broadcast_to((x if axi else np.ones_like(x))[None, :], (y.size, x.size))
+    conc = result["concentration_small"].values
+    m = result["discharged_mass_fraction"].values
+    tot = np.zeros(3)
+    band_sum = np.zeros(3)
+    vol = np.zeros(2)
+    sm, centre, wall = [], [], []
+    for k, t in enumerate(result.time.values):
+        c = conc[k]
+        mat = np.isfinite(c)
+        if not mat.any():
+            continue
+        c = np.where(mat, c, 0.0)
+        vx = _flow_at(fl, "velocity_x", float(t))
+        face = mat[1:] & mat[:-1]
+        cf = 0.5 * (c[1:] + c[:-1])
+        F = np.where(face, S * np.abs(np.diff(vx, axis=0)) / dy * cf * (1 - cf), 0.0)
+        prod = np.vstack([-F * np.diff(c, axis=0) / dy, np.zeros((1, x.size))])
+        Fp = np.vstack([np.zeros((1, x.size)), F, np.zeros((1, x.size))])
+        rate = np.abs(np.diff(Fp, axis=0)) / dy * mat
+        top = np.where(mat.any(axis=0), y[::-1][np.argmax(mat[::-1], axis=0)] + dy / 2, -np.inf)
+        band = mat & (y[:, None] >= top[None, :] - depth)
+        for i, f in enumerate((prod, rate, mat.astype(float))):
+            tot[i] += float(np.sum(f * w * mat))
+            band_sum[i] += float(np.sum(f * w * band))
+        rs = float(x[np.nonzero(mat.any(axis=0))[0][-1]] + dx / 2)
+        inner, outer = band & (x[None, :] < rs / 3), band & (x[None, :] > 2 * rs / 3)
+        if inner.any() and outer.any():
+            sm.append(float(m[k]) if np.isfinite(m[k]) else 0.0)
+            centre.append(float(np.sum(c * w * inner) / np.sum(w * inner)))
+            wall.append(float(np.sum(c * w * outer) / np.sum(w * outer)))
+    share = np.divide(band_sum, tot, out=np.full(3, np.nan), where=tot > 0)
+    return {"depth_m": depth, "variance_production_share": float(share[0]),
+            "composition_rate_share": float(share[1]), "band_volume_share": float(share[2]),
+            "surface_m": np.asarray(sm), "surface_fines_centre": np.asarray(centre),
+            "surface_fines_wall": np.asarray(wall)}
+
+
+def excess_order(ds: xr.Dataset) -> dict:
+    """When the segregated material leaves: the fines excess ``dQ - x_f dM`` of each output
+    interval of the discharge (the partial last one included), split into the intervals where
+    it is positive (fines-enriched outflow) and negative (coarse-enriched), and the
+    excess-weighted mean ``M / M_total`` of each (``fines_excess_mean_m``,
+    ``coarse_excess_mean_m``) with the total excess of each (fractions of the load)."""
+    xf = float(ds.attrs["initial_fines"])
+    m, q = cumulative(ds)
+    dm, dq = np.diff(m, prepend=0.0), np.diff(q, prepend=0.0)
+    ok = dm > 0
+    ex, mid = (dq - xf * dm)[ok], (m - dm / 2)[ok]
+    out = {}
+    for name, sel in (("fines", ex > 0), ("coarse", ex < 0)):
+        e = np.abs(ex[sel])
+        out[f"{name}_excess"] = float(e.sum())
+        out[f"{name}_excess_mean_m"] = (float(np.sum(mid[sel] * e) / e.sum()) if e.sum() > 0
+                                        else float("nan"))
+    return out
 
 
 def first_arrival(samples: dict, values, threshold: float, *, below: bool) -> float:

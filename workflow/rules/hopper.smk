@@ -253,8 +253,10 @@ rule hopper_surface_tracer:
 
 rule plot_figure_10:
     message:
-        "Fig. 10: snapshots of the 15 deg hopper, coarse vs surface-tracer arrival at the outlet"
+        "Fig. 10: snapshots of the 15 deg hopper; where it segregates, where the coarse goes, "
+        "when it leaves"
     input:
+        flow="results/hopper15/flow/fields.nc",
         concentration=lambda w: _prediction("hopper15", PREDICTIONS["hopper15"][0]).replace(
             "samples.csv", "concentration.nc"),
         tracer="results/hopper15/segregation/surface_tracer/concentration.nc",
@@ -262,7 +264,7 @@ rule plot_figure_10:
     output:
         png=report("results/figures/fig10.png", caption="../report/fig10.rst", category="Hopper"),
         pdf="results/figures/fig10.pdf",
-        arrival="results/figures/fig10_arrival.json",
+        measures="results/figures/fig10_measures.json",
         record="results/figures/fig10.yaml",
     params:
         fractions=HSEG["snapshot_fractions"],

@@ -1,9 +1,12 @@
-"""Fig. 10: snapshots of the small-particle concentration in the 15 deg hopper, with the
-measured arrival at the outlet of coarse-enriched material (segregating run) and of surface
-material (passive tracer run, S = 0)."""
+"""Fig. 10: snapshots of the small-particle concentration in the 15 deg hopper, with the three
+parts of the paper's description measured: where percolation segregates (share within the
+surface layer), where the coarse material goes (surface composition on the centre line against
+the wall), and when it leaves (the discharged samples, the excess-weighted mean discharge
+position of the coarse and fines excess, and the surface-tracer arrival)."""
 
 import json
 
+import numpy as np
 import xarray as xr
 
 from granseg import config, hopper_ads, io
@@ -18,26 +21,55 @@ with xr.open_dataset(sm.input.tracer) as tr:
     tr = tr.load()
 seg = hopper_ads.discharge_samples(ds, p.sample_fraction)
 trs = hopper_ads.discharge_samples(tr, p.sample_fraction, initial_fines=1.0)
-arrival = hopper_ads.arrival_comparison(seg, trs, coarse_drop=p.coarse_drop,
-                                        tracer_share=p.tracer_share)
-arrival.update(sample_fraction=p.sample_fraction, tracer_depth_m=p.depth,
-               percolation_length_m=float(ds.attrs["percolation_length_m"]),
-               diffusivity_m2_per_s=float(ds.attrs["diffusivity_m2_per_s"]),
-               fines_relative_change=float(ds.attrs["fines_relative_change"]),
-               tracer_relative_change=float(tr.attrs["fines_relative_change"]))
+measures = hopper_ads.arrival_comparison(seg, trs, coarse_drop=p.coarse_drop,
+                                         tracer_share=p.tracer_share)
+fines_back = seg["fines_ratio"] >= 1.0 + p.coarse_drop
+after = fines_back & (seg["m_mid"] > measures["coarse_arrival_m"])
+before = fines_back & (seg["m_mid"] < measures["coarse_arrival_m"])
+measures.update(
+    fines_enriched_before_coarse_m=(seg["m_mid"][before].tolist()),
+    first_fines_enriched_after_coarse_m=(float(seg["m_mid"][after][0]) if after.any()
+                                         else float("nan")),
+    **hopper_ads.excess_order(ds))
+surf = hopper_ads.surface_segregation(sm.input.flow, ds, p.depth)
+mid = (surf["surface_m"] > 0.1) & (surf["surface_m"] < 0.9)
+measures.update(
+    surface_band_depth_m=p.depth,
+    variance_production_share=surf["variance_production_share"],
+    composition_rate_share=surf["composition_rate_share"],
+    band_volume_share=surf["band_volume_share"],
+    surface_fines_centre_mean=float(np.mean(surf["surface_fines_centre"][mid])),
+    surface_fines_wall_mean=float(np.mean(surf["surface_fines_wall"][mid])),
+    sample_fraction=p.sample_fraction, tracer_depth_m=p.depth,
+    percolation_length_m=float(ds.attrs["percolation_length_m"]),
+    diffusivity_m2_per_s=float(ds.attrs["diffusivity_m2_per_s"]),
+    fines_relative_change=float(ds.attrs["fines_relative_change"]),
+    tracer_relative_change=float(tr.attrs["fines_relative_change"]))
 
 
 def _m(v):
-    return "not reached" if v != v else f"M/M_total = {v:.3f}"
+    return "not reached" if v != v else f"{v:.3f}"
 
 
-note = (f"first discharged sample with x_i/x_f <= {1 - p.coarse_drop:g} (coarse-enriched): "
-        f"{_m(arrival['coarse_arrival_m'])}\n"
-        f"first sample with >= {p.tracer_share:g} of the material from the top "
-        f"{p.depth * 1e3:g} mm, S = 0 (white contour): "
-        f"{_m(arrival['surface_tracer_arrival_m'])}\n"
-        f"samples of {p.sample_fraction:g} of the load, last one centred at "
-        f"{arrival['last_sample_m']:.3f}")
+mm = p.depth * 1e3
+before = ", ".join(f"{v:.3f}" for v in measures["fines_enriched_before_coarse_m"]) or "none"
+after = measures["first_fines_enriched_after_coarse_m"]
+note = (f"where: {measures['variance_production_share']:.0%} of the variance production "
+        f"and {measures['composition_rate_share']:.0%} of the composition change by "
+        f"percolation lie within {mm:g} mm of the free surface "
+        f"({measures['band_volume_share']:.0%} of the volume)\n"
+        f"where to: mean c_s of that surface layer over 0.1 < M/M_total < 0.9: inner third "
+        f"(centre line) {measures['surface_fines_centre_mean']:.3f}, outer third (wall) "
+        f"{measures['surface_fines_wall_mean']:.3f}; initial "
+        f"{float(ds.attrs['initial_fines']):g}\n"
+        f"when (M/M_total of the samples): coarse-enriched (x_i/x_f <= {1 - p.coarse_drop:g}) "
+        f"from {_m(measures['coarse_arrival_m'])}; fines-enriched (>= {1 + p.coarse_drop:g}) "
+        f"before it: {before}; after it: "
+        f"{'none among the complete samples' if after != after else f'from {after:.3f}'}\n"
+        f"excess-weighted mean M/M_total over the whole discharge: coarse excess "
+        f"{_m(measures['coarse_excess_mean_m'])}, fines excess "
+        f"{_m(measures['fines_excess_mean_m'])}; surface material (S = 0, white contour) "
+        f"first at {_m(measures['surface_tracer_arrival_m'])}")
 title = (f"15 deg hopper, x_f = {float(ds.attrs['initial_fines']):g}, "
          f"S = {ds.attrs['percolation_length_m'] * 1e3:.3g} mm (calibrated), "
          f"D = {ds.attrs['diffusivity_m2_per_s'] * 1e6:.3g} mm2/s, "
@@ -45,7 +77,7 @@ title = (f"15 deg hopper, x_f = {float(ds.attrs['initial_fines']):g}, "
 fig = hopper.snapshots(ds, p.fractions, title=title, tracer=tr, note=note)
 save_figure(fig, sm.output.png, sm.output.pdf, dpi=p.dpi)
 io.write_text(json.dumps({k: (None if isinstance(v, float) and v != v else v)
-                          for k, v in arrival.items()}, indent=2) + "\n", sm.output.arrival)
+                          for k, v in measures.items()}, indent=2) + "\n", sm.output.measures)
 config.write_run_record(sm.output.record, params=dict(sm.params), inputs=list(sm.input),
-                        outputs=[sm.output.png, sm.output.pdf, sm.output.arrival])
+                        outputs=[sm.output.png, sm.output.pdf, sm.output.measures])
 log.info("Fig. 10 written: %s", note)

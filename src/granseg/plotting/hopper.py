@@ -94,7 +94,7 @@ def snapshots(ds: xr.Dataset, fractions, *, title: str, tracer: xr.Dataset | Non
         ax.set_xlabel("r (mm)")
     axes[0].set_ylabel("z (mm)")
     fig.colorbar(im, ax=axes, label="c_s (small-particle concentration)", shrink=0.8)
-    fig.suptitle(title, fontsize=9)
+    fig.suptitle(title + "\n", fontsize=9)  # a blank line keeps it clear of the panel titles
     if note:
         fig.supxlabel(note, fontsize=7)
     return fig
