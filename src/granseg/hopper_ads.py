@@ -419,7 +419,6 @@ def surface_segregation(flow, result: xr.Dataset, depth: float) -> dict:
     m = result["discharged_mass_fraction"].values
     tot = np.zeros(3)
     band_sum = np.zeros(3)
-    vol = np.zeros(2)
     sm, centre, wall = [], [], []
     for k, t in enumerate(result.time.values):
         c = conc[k]
