@@ -32,13 +32,18 @@ def test_fit_detects_wrong_empty_annulus():
     assert n0 > 2.6
 
 
-def test_beverloo_figure_draws_each_study():
+def _study(**extra):
+    """A beverloo_study record with rates C = 1.1, n = 2.3 on 20/25/30 mm outlets."""
     D0 = [0.020, 0.025, 0.030]
-    study = {"scene": "hopper55", "rheology": "drucker_prager", "outlet_diameters_m": D0,
-             "discharge_rates_kg_s": list(_rates(1.1, 2.3, 1.5, D0)),
-             "beverloo_reference_kg_s": list(_rates(0.58, 2.5, 1.5, D0)), "beverloo_k": 1.5,
-             "particle_diameter_m": D, "fitted_exponent": 2.3, "C_at_exponent_2.5": 1.1,
-             "beverloo_C_reference": 0.58, "orifice_froude": [0.9, 1.0, 1.1]}
+    return {"scene": "hopper55", "rheology": "drucker_prager", "outlet_diameters_m": D0,
+            "discharge_rates_kg_s": list(_rates(1.1, 2.3, 1.5, D0)),
+            "beverloo_reference_kg_s": list(_rates(0.58, 2.5, 1.5, D0)), "beverloo_k": 1.5,
+            "particle_diameter_m": D, "fitted_exponent": 2.3, "C_at_exponent_2.5": 1.1,
+            "beverloo_C_reference": 0.58, **extra}
+
+
+def test_beverloo_figure_draws_each_study():
+    study = _study(orifice_froude=[0.9, 1.0, 1.1])
     fig = fem_plots.beverloo_figure([study])
     ax = fig.axes[0]
     model = ax.lines[0].get_ydata()
@@ -60,12 +65,6 @@ def test_orifice_froude_is_one_for_the_free_fall_arch():
 
 
 def test_beverloo_figure_draws_the_free_fall_arch():
-    D0 = [0.020, 0.025, 0.030]
-    study = {"scene": "hopper15", "rheology": "drucker_prager", "outlet_diameters_m": D0,
-             "discharge_rates_kg_s": list(_rates(1.1, 2.3, 1.5, D0)),
-             "beverloo_reference_kg_s": list(_rates(0.58, 2.5, 1.5, D0)), "beverloo_k": 1.5,
-             "particle_diameter_m": D, "fitted_exponent": 2.3, "C_at_exponent_2.5": 1.1,
-             "beverloo_C_reference": 0.58}
-    arch = fem_plots.beverloo_figure([study]).axes[0].lines[2]
+    arch = fem_plots.beverloo_figure([_study()]).axes[0].lines[2]
     d0 = np.asarray(arch.get_xdata()) * 1e-3 + 1.5 * D
     assert np.allclose(arch.get_ydata(), RHO * np.sqrt(G) * np.pi / 4 * d0**2.5)
