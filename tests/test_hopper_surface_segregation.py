@@ -88,3 +88,26 @@ def test_excess_order_finds_which_excess_leaves_first():
     assert coarse_first["fines_excess"] == pytest.approx(coarse_first["coarse_excess"])
     fines_first = hopper_ads.excess_order(_outflow([0.15] * 5 + [0.05] * 5))
     assert fines_first["fines_excess_mean_m"] < fines_first["coarse_excess_mean_m"]
+
+
+def test_fig10_draws_the_measure_row():
+    from granseg.plotting import hopper as hopper_plots
+
+    c = np.full((3, NY, NX), 0.1)
+    c[:, TOP:] = np.nan
+    ds = xr.Dataset({"concentration_small": (("time", "y", "x"), c),
+                     "discharged_mass_fraction": (("time",), [0.0, 0.4, 0.8])},
+                    coords={"time": [0.0, 1.0, 2.0], "y": Y, "x": X},
+                    attrs={"initial_fines": 0.1})
+    mv = {"surface_m": np.array([0.0, 0.4, 0.8]),
+          "surface_fines_centre": np.array([0.1, 0.05, 0.03]),
+          "surface_fines_wall": np.array([0.1, 0.11, 0.12]),
+          "m_mid": np.array([0.25, 0.75]), "fines_ratio": np.array([0.97, 1.03]),
+          "coarse_excess_mean_m": 0.25, "fines_excess_mean_m": 0.75}
+    fig = hopper_plots.snapshots(ds, [0.0, 0.4], title="t", measures=mv)
+    centre_wall, outflow = fig.axes[-2:]
+    assert np.allclose(centre_wall.lines[0].get_ydata(), mv["surface_fines_centre"])
+    assert np.allclose(centre_wall.lines[1].get_ydata(), mv["surface_fines_wall"])
+    marks = [ln.get_xdata()[0] for ln in outflow.lines[1:] if len(set(ln.get_xdata())) == 1]
+    assert sorted(marks) == [0.25, 0.75]
+    assert len(hopper_plots.snapshots(ds, [0.0, 0.4], title="t").axes) == 3  # 2 panels + bar

@@ -74,7 +74,8 @@ title = (f"15 deg hopper, x_f = {float(ds.attrs['initial_fines']):g}, "
          f"S = {ds.attrs['percolation_length_m'] * 1e3:.3g} mm (calibrated), "
          f"D = {ds.attrs['diffusivity_m2_per_s'] * 1e6:.3g} mm2/s, "
          f"{ds.attrs['hopper_geometry_treatment']} balance")
-fig = hopper.snapshots(ds, p.fractions, title=title, tracer=tr, note=note)
+fig = hopper.snapshots(ds, p.fractions, title=title, tracer=tr, note=note,
+                       measures={**surf, **seg, **measures})
 save_figure(fig, sm.output.png, sm.output.pdf, dpi=p.dpi)
 io.write_text(json.dumps({k: (None if isinstance(v, float) and v != v else v)
                           for k, v in measures.items()}, indent=2) + "\n", sm.output.measures)

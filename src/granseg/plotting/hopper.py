@@ -61,19 +61,30 @@ def snapshot_times(ds: xr.Dataset, fractions) -> list[float]:
 
 
 def snapshots(ds: xr.Dataset, fractions, *, title: str, tracer: xr.Dataset | None = None,
-              note: str | None = None):
+              note: str | None = None, measures: dict | None = None):
     """c_s(r, z) at the given discharged shares, mirrored about the axis (paper Fig. 10).
 
     ``tracer``: a passive surface-tracer run on the same flow and output instants; its 0.5
     contour (where the material that started at the surface is under S = 0) is drawn in white.
     ``note``: a text line under the panels (e.g. the measured arrivals at the outlet).
+    ``measures``: adds a row of two plots under the snapshots, the surface-layer c_s on the
+    centre line and by the wall against M/M_total (keys ``surface_m``,
+    ``surface_fines_centre``, ``surface_fines_wall`` of
+    :func:`granseg.hopper_ads.surface_segregation`) and the discharged samples' x_i/x_f
+    (``m_mid``, ``fines_ratio``) with the excess-weighted mean M/M_total of the coarse and
+    the fines excess (``coarse_excess_mean_m``, ``fines_excess_mean_m``).
     """
     times = snapshot_times(ds, fractions)
     r, z = ds.x.values, ds.y.values
     rr = np.concatenate([-r[::-1], r])
-    fig, axes = plt.subplots(1, len(times), figsize=(2.2 * len(times) + 1.0, 4.2),
-                             constrained_layout=True, sharey=True)
-    axes = np.atleast_1d(axes)
+    width = 2.2 * len(times) + 1.0
+    if measures is None:
+        fig = plt.figure(figsize=(width, 4.2), layout="constrained")
+        top = fig
+    else:
+        fig = plt.figure(figsize=(width, 7.4), layout="constrained")
+        top, bottom = fig.subfigures(2, 1, height_ratios=[4.2, 3.2])
+    axes = np.atleast_1d(top.subplots(1, len(times), sharey=True))
     c0 = float(ds.attrs["initial_fines"])
     vmax = max(2 * c0, float(np.nanmax(ds["concentration_small"].values)))
     im = None
@@ -93,11 +104,38 @@ def snapshots(ds: xr.Dataset, fractions, *, title: str, tracer: xr.Dataset | Non
         ax.set_title(f"t = {t:.2f} s\nM/M_total = {m[k]:.2f}", fontsize=8)
         ax.set_xlabel("r (mm)")
     axes[0].set_ylabel("z (mm)")
-    fig.colorbar(im, ax=axes, label="c_s (small-particle concentration)", shrink=0.8)
+    top.colorbar(im, ax=axes, label="c_s (small-particle concentration)", shrink=0.8)
     fig.suptitle(title + "\n", fontsize=9)  # a blank line keeps it clear of the panel titles
+    if measures is not None:
+        _measure_row(bottom, measures, c0)
     if note:
         fig.supxlabel(note, fontsize=7)
     return fig
+
+
+def _measure_row(sub, mv: dict, c0: float):
+    """The two measure plots of :func:`snapshots`."""
+    a1, a2 = sub.subplots(1, 2)
+    a1.plot(mv["surface_m"], mv["surface_fines_centre"], "-",
+            label="surface layer, centre-line third")
+    a1.plot(mv["surface_m"], mv["surface_fines_wall"], "-", label="surface layer, wall third")
+    a1.axhline(c0, color="0.6", lw=0.8)
+    a1.set_xlabel("M / M_total")
+    a1.set_ylabel("mean c_s")
+    a1.set_title("where the coarse goes: the surface layer across the radius", fontsize=8)
+    a1.legend(fontsize=7)
+    a2.plot(mv["m_mid"], mv["fines_ratio"], "o-", ms=3, label="discharged samples")
+    a2.axhline(1.0, color="0.6", lw=0.8)
+    for key, colour, name in (("coarse_excess_mean_m", "C0", "coarse"),
+                              ("fines_excess_mean_m", "C3", "fines")):
+        v = mv.get(key)
+        if v is not None and v == v:
+            a2.axvline(v, color=colour, ls="--", lw=1.0,
+                       label=f"{name} excess, weighted mean M/M_total = {v:.2f}")
+    a2.set_xlabel("M / M_total")
+    a2.set_ylabel("x_i / x_f")
+    a2.set_title("when it leaves: the outflow", fontsize=8)
+    a2.legend(fontsize=7)
 
 
 def geometry_comparison(pairs):
