@@ -307,3 +307,5 @@ hopper_segregation:
                                  #   percolation segregates [assumed]
     tracer_share: 0.05           # 1, surface arrival: first sample with this tracer share [assumed]
     coarse_drop: 0.02            # 1, coarse arrival: first sample with x_i/x_f <= 0.98 [assumed]
+    grid_refine: 2               # 1, Fig. 10 grid check: the same prediction on the flow grid
+                                 #   refined this many times per direction; 1 = no check

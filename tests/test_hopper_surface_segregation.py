@@ -111,3 +111,12 @@ def test_fig10_draws_the_measure_row():
     marks = [ln.get_xdata()[0] for ln in outflow.lines[1:] if len(set(ln.get_xdata())) == 1]
     assert sorted(marks) == [0.25, 0.75]
     assert len(hopper_plots.snapshots(ds, [0.0, 0.4], title="t").axes) == 3  # 2 panels + bar
+
+
+def test_description_measures_collects_the_scalars_of_one_run():
+    flow, res = _datasets([TOP - 3, TOP - 2, TOP - 1], _stratified())
+    res = res.assign(discharged_fines_fraction=(("time",), [0.0]))
+    scalars, surf = hopper_ads.description_measures(flow, res, 3 * H)
+    assert scalars["variance_production_share"] == surf["variance_production_share"] == 1.0
+    assert scalars["surface_fines_centre_mean"] == pytest.approx(surf["surface_fines_centre"][0])
+    assert {"coarse_excess_mean_m", "fines_excess_mean_m"} <= scalars.keys()

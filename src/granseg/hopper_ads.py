@@ -471,6 +471,24 @@ def excess_order(ds: xr.Dataset) -> dict:
     return out
 
 
+def description_measures(flow, result: xr.Dataset, depth: float,
+                         window=(0.1, 0.9)) -> tuple[dict, dict]:
+    """The scalar Fig. 10 measures of one run: :func:`surface_segregation`'s shares, the mean
+    surface-layer c_s on the centre line and by the wall over ``window`` of M/M_total
+    (``surface_fines_centre_mean``, ``surface_fines_wall_mean``) and :func:`excess_order`;
+    returns ``(scalars, surface_segregation record)``."""
+    surf = surface_segregation(flow, result, depth)
+    sel = (surf["surface_m"] > window[0]) & (surf["surface_m"] < window[1])
+    if not sel.any():
+        sel = np.ones_like(surf["surface_m"], bool)
+    return {"surface_band_depth_m": depth,
+            **{k: surf[k] for k in ("variance_production_share", "composition_rate_share",
+                                    "band_volume_share")},
+            "surface_fines_centre_mean": float(np.mean(surf["surface_fines_centre"][sel])),
+            "surface_fines_wall_mean": float(np.mean(surf["surface_fines_wall"][sel])),
+            **excess_order(result)}, surf
+
+
 def first_arrival(samples: dict, values, threshold: float, *, below: bool) -> float:
     """``M / M_total`` (sample mid-point) of the first sample whose value is ``<= threshold``
     (``below``) or ``>= threshold``; NaN if no sample reaches it."""

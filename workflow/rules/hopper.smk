@@ -180,6 +180,39 @@ rule hopper_prediction:
         "../scripts/run_hopper_ads.py"
 
 
+use rule hopper_prediction as hopper_prediction_refined with:
+    message:
+        "ADS prediction of {wildcards.scene}, fines {wildcards.c0}, at the calibrated S on the "
+        "flow grid refined {wildcards.refine}x (Fig. 10 grid check)"
+    output:
+        concentration="results/{scene}/prediction/c{c0}_refine{refine}/concentration.nc",
+        samples="results/{scene}/prediction/c{c0}_refine{refine}/samples.csv",
+        record="results/{scene}/prediction/c{c0}_refine{refine}/samples.yaml",
+    params:
+        run=lambda w: {"S": "calibrated", "c0": float(w.c0), "geometry": HSEG["geometry"]},
+        diffusivity=lambda w: hopper_diffusivity(w.scene),
+        sample_fraction=HSEG["sample_fraction"],
+        output_every=HSEG["output_every"],
+        scheme=HSEG["scheme"],
+        refine=lambda w: int(w.refine),
+    log:
+        "results/{scene}/logs/hopper_prediction/c{c0}_refine{refine}.log",
+    benchmark:
+        "results/{scene}/benchmarks/hopper_prediction/c{c0}_refine{refine}.tsv"
+    resources:
+        mem_mb=6000,
+        runtime=60,
+
+
+def _refined_prediction():
+    """The Fig. 10 grid check's run (empty when ``surface_tracer.grid_refine`` is 1)."""
+    k = HSEG["surface_tracer"]["grid_refine"]
+    if k == 1:
+        return []
+    c0 = PREDICTIONS["hopper15"][0]
+    return [f"results/hopper15/prediction/c{c0:g}_refine{k}/concentration.nc"]
+
+
 def _prediction(scene, c0):
     return f"results/{scene}/prediction/c{c0:g}/samples.csv"
 
@@ -260,6 +293,7 @@ rule plot_figure_10:
         concentration=lambda w: _prediction("hopper15", PREDICTIONS["hopper15"][0]).replace(
             "samples.csv", "concentration.nc"),
         tracer="results/hopper15/segregation/surface_tracer/concentration.nc",
+        refined=lambda w: _refined_prediction(),
         code=package_code("hopper_ads.py", "plotting/hopper.py"),
     output:
         png=report("results/figures/fig10.png", caption="../report/fig10.rst", category="Hopper"),
@@ -272,6 +306,7 @@ rule plot_figure_10:
         coarse_drop=HSEG["surface_tracer"]["coarse_drop"],
         tracer_share=HSEG["surface_tracer"]["tracer_share"],
         depth=HSEG["surface_tracer"]["depth"],
+        grid_refine=HSEG["surface_tracer"]["grid_refine"],
         dpi=config["figures"]["dpi"],
     log:
         "results/logs/plot_figure_10.log",

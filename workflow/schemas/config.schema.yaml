@@ -103,11 +103,11 @@ properties:
       surface_tracer:
         type: object
         description: >-
-          Fig. 10 arrival measure: a passive tracer run (S = 0, same D and flow) marks the
-          material that starts near the free surface; its arrival at the outlet is compared with
-          the arrival of coarse-enriched material in the segregating run.
+          Fig. 10 measures: the surface layer in which segregation is measured; a passive
+          tracer run (S = 0, same D and flow) marking the material that starts in it; the
+          thresholds of the arrivals at the outlet; a refined-grid repeat of the measures.
         additionalProperties: false
-        required: [depth, tracer_share, coarse_drop]
+        required: [depth, tracer_share, coarse_drop, grid_refine]
         properties:
           depth: {type: number, exclusiveMinimum: 0,
                   description: "Tracer layer thickness below the initial free surface, m."}
@@ -115,6 +115,8 @@ properties:
                          description: "Surface arrival: first sample with this tracer share, 1."}
           coarse_drop: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1,
                         description: "Coarse arrival: first sample with x_i/x_f <= 1 - this, 1."}
+          grid_refine: {type: integer, minimum: 1,
+                        description: "Fig. 10 measures repeated on the ADS grid refined this many times, 1; 1 = no check."}
   figures:
     type: object
     description: Figure output settings.

@@ -6,7 +6,6 @@ position of the coarse and fines excess, and the surface-tracer arrival)."""
 
 import json
 
-import numpy as np
 import xarray as xr
 
 from granseg import config, hopper_ads, io
@@ -30,21 +29,21 @@ measures.update(
     fines_enriched_before_coarse_m=(seg["m_mid"][before].tolist()),
     first_fines_enriched_after_coarse_m=(float(seg["m_mid"][after][0]) if after.any()
                                          else float("nan")),
-    **hopper_ads.excess_order(ds))
-surf = hopper_ads.surface_segregation(sm.input.flow, ds, p.depth)
-mid = (surf["surface_m"] > 0.1) & (surf["surface_m"] < 0.9)
-measures.update(
-    surface_band_depth_m=p.depth,
-    variance_production_share=surf["variance_production_share"],
-    composition_rate_share=surf["composition_rate_share"],
-    band_volume_share=surf["band_volume_share"],
-    surface_fines_centre_mean=float(np.mean(surf["surface_fines_centre"][mid])),
-    surface_fines_wall_mean=float(np.mean(surf["surface_fines_wall"][mid])),
     sample_fraction=p.sample_fraction, tracer_depth_m=p.depth,
     percolation_length_m=float(ds.attrs["percolation_length_m"]),
     diffusivity_m2_per_s=float(ds.attrs["diffusivity_m2_per_s"]),
     fines_relative_change=float(ds.attrs["fines_relative_change"]),
     tracer_relative_change=float(tr.attrs["fines_relative_change"]))
+scalars, surf = hopper_ads.description_measures(sm.input.flow, ds, p.depth)
+measures.update(scalars)
+grid = None
+if p.grid_refine > 1:  # the same measures on the refined-grid run of the same prediction
+    with xr.open_dataset(sm.input.refined[0]) as fine:
+        fine = fine.load()
+    grid, _ = hopper_ads.description_measures(
+        hopper_ads.refine_flow(hopper_ads.open_flow(sm.input.flow), p.grid_refine), fine,
+        p.depth)
+    measures["grid_check"] = {"refine": p.grid_refine, **grid}
 
 
 def _m(v):
@@ -69,7 +68,13 @@ note = (f"where: {measures['variance_production_share']:.0%} of the variance pro
         f"excess-weighted mean M/M_total over the whole discharge: coarse excess "
         f"{_m(measures['coarse_excess_mean_m'])}, fines excess "
         f"{_m(measures['fines_excess_mean_m'])}; surface material (S = 0, white contour) "
-        f"first at {_m(measures['surface_tracer_arrival_m'])}")
+        f"first at {_m(measures['surface_tracer_arrival_m'])}"
+        + ("" if grid is None else
+           f"\non the {p.grid_refine}x finer ADS grid: variance production share "
+           f"{grid['variance_production_share']:.0%}, surface c_s centre / wall "
+           f"{grid['surface_fines_centre_mean']:.3f} / {grid['surface_fines_wall_mean']:.3f}, "
+           f"excess-weighted mean coarse {_m(grid['coarse_excess_mean_m'])}, fines "
+           f"{_m(grid['fines_excess_mean_m'])}"))
 title = (f"15 deg hopper, x_f = {float(ds.attrs['initial_fines']):g}, "
          f"S = {ds.attrs['percolation_length_m'] * 1e3:.3g} mm (calibrated), "
          f"D = {ds.attrs['diffusivity_m2_per_s'] * 1e6:.3g} mm2/s, "
@@ -77,8 +82,13 @@ title = (f"15 deg hopper, x_f = {float(ds.attrs['initial_fines']):g}, "
 fig = hopper.snapshots(ds, p.fractions, title=title, tracer=tr, note=note,
                        measures={**surf, **seg, **measures})
 save_figure(fig, sm.output.png, sm.output.pdf, dpi=p.dpi)
-io.write_text(json.dumps({k: (None if isinstance(v, float) and v != v else v)
-                          for k, v in measures.items()}, indent=2) + "\n", sm.output.measures)
+def _json(v):
+    if isinstance(v, dict):
+        return {k: _json(x) for k, x in v.items()}
+    return None if isinstance(v, float) and v != v else v
+
+
+io.write_text(json.dumps(_json(measures), indent=2) + "\n", sm.output.measures)
 config.write_run_record(sm.output.record, params=dict(sm.params), inputs=list(sm.input),
                         outputs=[sm.output.png, sm.output.pdf, sm.output.measures])
 log.info("Fig. 10 written: %s", note)
