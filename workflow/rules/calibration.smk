@@ -22,6 +22,7 @@ rule calibrate_percolation_length:
         twin_S=HSEG["twin"]["percolation_length"],
     log:
         f"results/{CAL_SCENE}/logs/calibrate_percolation_length.log",
+    priority: 10  # the hopper chain to the calibration is the critical path
     threads: 1
     resources:
         mem_mb=1000,

@@ -79,6 +79,7 @@ rule export_hopper_fields:
         "results/{scene}/logs/export_hopper_fields.log",
     benchmark:
         "results/{scene}/benchmarks/export_hopper_fields.tsv"
+    priority: 10  # the hopper chain to the calibration is the critical path
     threads: 1
     resources:
         mem_mb=3000,

@@ -85,6 +85,7 @@ rule solve_hopper_flow:
         "results/{scene}/logs/solve_hopper_flow.log",
     benchmark:
         "results/{scene}/benchmarks/solve_hopper_flow.tsv"
+    priority: 10  # the hopper chain to the calibration is the critical path
     threads: 1
     resources:
         mem_mb=4000,

@@ -104,6 +104,7 @@ rule hopper_ads_run:
         "results/{scene}/logs/hopper_ads_run/{hrun}.log",
     benchmark:
         "results/{scene}/benchmarks/hopper_ads_run/{hrun}.tsv"
+    priority: 10  # the hopper chain to the calibration is the critical path
     threads: 1
     resources:
         mem_mb=3000,
@@ -139,6 +140,7 @@ rule hopper_synthetic_twin:
         "results/{scene}/logs/hopper_synthetic_twin.log",
     benchmark:
         "results/{scene}/benchmarks/hopper_synthetic_twin.tsv"
+    priority: 10  # the hopper chain to the calibration is the critical path
     threads: 1
     resources:
         mem_mb=6000,
@@ -172,6 +174,7 @@ rule hopper_prediction:
         "results/{scene}/logs/hopper_prediction/c{c0}.log",
     benchmark:
         "results/{scene}/benchmarks/hopper_prediction/c{c0}.tsv"
+    priority: 10  # the hopper chain to the calibration is the critical path
     threads: 1
     resources:
         mem_mb=3000,

@@ -44,6 +44,7 @@ rule generate_hopper_mesh:
         "results/{scene}/logs/generate_hopper_mesh.log",
     benchmark:
         "results/{scene}/benchmarks/generate_hopper_mesh.tsv"
+    priority: 10  # the hopper chain to the calibration is the critical path
     threads: 1
     resources:
         mem_mb=1000,
