@@ -349,6 +349,14 @@ def reference_kind(header: dict) -> str:
     return f"{header.get('kind', 'reference')}: {header['source']}"
 
 
+def _surface_band(mat: np.ndarray, y: np.ndarray, depth: float) -> np.ndarray:
+    """Cells of the (ny, nx) material mask ``mat`` whose centre lies within ``depth`` below the
+    top face of their column's highest material cell (the free surface)."""
+    dy = float(y[1] - y[0])
+    top = np.where(mat.any(axis=0), y[::-1][np.argmax(mat[::-1], axis=0)] + dy / 2, -np.inf)
+    return mat & (y[:, None] >= top[None, :] - depth)
+
+
 def surface_layer(flow, depth: float, threshold: float = 0.5) -> np.ndarray:
     """Passive tracer ``(ny, nx)``: 1 in the material cells of the first flow sample whose
     centre lies within ``depth`` (m) below the free surface of their column, else 0.
@@ -362,12 +370,10 @@ def surface_layer(flow, depth: float, threshold: float = 0.5) -> np.ndarray:
     phi = ds["material_fraction"].values
     phi = phi[0] if phi.ndim == 3 else phi
     y = ds.y.values
-    dy = float(y[1] - y[0])
     full = phi >= threshold
     if not full.any():
         raise ContractError(f"no cell has material_fraction >= {threshold!r}")
-    top = np.where(full.any(axis=0), y[::-1][np.argmax(full[::-1], axis=0)] + dy / 2, -np.inf)
-    return np.where(full & (y[:, None] >= top[None, :] - depth), 1.0, 0.0)
+    return np.where(_surface_band(full, y, depth), 1.0, 0.0)
 
 
 def _flow_at(flow: xr.Dataset, name: str, t: float) -> np.ndarray:
@@ -433,8 +439,7 @@ def surface_segregation(flow, result: xr.Dataset, depth: float) -> dict:
         prod = np.vstack([-F * np.diff(c, axis=0) / dy, np.zeros((1, x.size))])
         Fp = np.vstack([np.zeros((1, x.size)), F, np.zeros((1, x.size))])
         rate = np.abs(np.diff(Fp, axis=0)) / dy * mat
-        top = np.where(mat.any(axis=0), y[::-1][np.argmax(mat[::-1], axis=0)] + dy / 2, -np.inf)
-        band = mat & (y[:, None] >= top[None, :] - depth)
+        band = _surface_band(mat, y, depth)
         for i, f in enumerate((prod, rate, mat.astype(float))):
             tot[i] += float(np.sum(f * w * mat))
             band_sum[i] += float(np.sum(f * w * band))
