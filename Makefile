@@ -54,4 +54,4 @@ lock:
 	rm -rf .lockenv
 
 clean:
-	rm -rf results .snakemake
+	rm -rf results results-test .snakemake

@@ -8,6 +8,8 @@
 # when the workflow starts. `snakemake --configfile other.yaml` merges other.yaml over this file
 # key by key (lists are replaced whole), so an override needs only the keys it changes.
 
+results_dir: results             # every output goes under this directory
+
 scenes:
   # ------------------------------------------------------------------------------------------
   # Half-filled quasi-2-D rotating drum (paper Sec. 2.1 and 4.1; DEM of Schlick et al. 2015).

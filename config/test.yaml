@@ -1,6 +1,8 @@
 # Tiny configuration for CI: `snakemake --configfile config/test.yaml`. Merged over
 # config/config.yaml key by key, so only the keys that shrink the run are here: coarse ADS grid,
-# a few seconds of simulated time, two-point sweeps, the quick verification set.
+# a few seconds of simulated time, two-point sweeps, the quick verification set. Its outputs go
+# to results-test/, so a test run never overwrites the full run's results/.
+results_dir: results-test
 scenes:
   drum:
     flow:

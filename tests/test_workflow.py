@@ -71,6 +71,21 @@ def test_dry_run_of_test_config_plans_the_whole_dag(workdir):
     assert {k: v for k, v in jobs.items() if k in ads} == ads
 
 
+def output_roots(workdir, *args) -> set[str]:
+    """First path component of every output and log file of the DAG (``--summary``)."""
+    out = snakemake(workdir, "-c1", "--summary", *args).stdout.splitlines()
+    assert out and out[0].startswith("output_file"), out[:3]
+    paths = [p for row in out[1:] if row.strip()
+             for i, p in enumerate(row.split("\t")) if i in (0, 3) and p != "-"]
+    assert len(paths) > 100
+    return {p.split("/", 1)[0] for p in paths}
+
+
+def test_test_config_writes_beside_the_full_results_never_over_them(workdir):
+    assert output_roots(workdir) == {"results"}
+    assert output_roots(workdir, "--configfile", "config/test.yaml") == {"results-test"}
+
+
 def test_lens_source_plans_the_analytic_field_and_no_fem_job(workdir):
     lens = write_config(workdir, "lens.yaml", {"scenes": {"drum": {"flow": {"source": "lens"}}}})
     jobs = planned(workdir, "--configfile", "config/test.yaml", lens)

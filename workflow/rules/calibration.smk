@@ -13,15 +13,15 @@ rule calibrate_percolation_length:
         reference=hopper_reference(CAL_SCENE),
         code=package_code("hopper_ads.py"),
     output:
-        calibration=f"results/{CAL_SCENE}/calibration/calibration.json",
-        table=report("results/tables/calibration.csv", caption="../report/calibration.rst",
+        calibration=f"{RESULTS}/{CAL_SCENE}/calibration/calibration.json",
+        table=report(RESULTS + "/tables/calibration.csv", caption="../report/calibration.rst",
                      category="Hopper"),
-        record="results/tables/calibration.yaml",
+        record=RESULTS + "/tables/calibration.yaml",
     params:
         percolation_lengths=lambda w: [HOPPER_RUNS[CAL_SCENE][r]["S"] for r in _sweep_labels()],
         twin_S=HSEG["twin"]["percolation_length"],
     log:
-        f"results/{CAL_SCENE}/logs/calibrate_percolation_length.log",
+        f"{RESULTS}/{CAL_SCENE}/logs/calibrate_percolation_length.log",
     priority: 10  # the hopper chain to the calibration is the critical path
     threads: 1
     resources:
@@ -35,16 +35,16 @@ rule plot_figure_09:
     message:
         "Fig. 9: calibration error vs S"
     input:
-        calibration=f"results/{CAL_SCENE}/calibration/calibration.json",
+        calibration=f"{RESULTS}/{CAL_SCENE}/calibration/calibration.json",
         code=package_code("plotting/hopper.py"),
     output:
-        png=report("results/figures/fig09.png", caption="../report/fig09.rst", category="Hopper"),
-        pdf="results/figures/fig09.pdf",
-        record="results/figures/fig09.yaml",
+        png=report(RESULTS + "/figures/fig09.png", caption="../report/fig09.rst", category="Hopper"),
+        pdf=RESULTS + "/figures/fig09.pdf",
+        record=RESULTS + "/figures/fig09.yaml",
     params:
         dpi=config["figures"]["dpi"],
     log:
-        "results/logs/plot_figure_09.log",
+        RESULTS + "/logs/plot_figure_09.log",
     threads: 1
     resources:
         mem_mb=1000,

@@ -8,6 +8,9 @@ from granseg import config as gconfig
 
 gconfig.check_consistency(config)
 
+# Root of every output; config/test.yaml moves its small runs out of the way of the full ones.
+RESULTS = config["results_dir"].rstrip("/")
+
 DRUM = config["scenes"]["drum"]
 DRUM_RUNS = gconfig.drum_runs(config)
 BASELINE = gconfig.runs_with_role(DRUM_RUNS, "baseline")[0]
@@ -49,13 +52,13 @@ def drum_flow(run):
     """Flow-field file an ADS run reads: the main grid, or a scaled grid of the grid study."""
     f = DRUM_RUNS[run]["grid_factor"]
     if f == 1.0:
-        return "results/drum/flow/fields.nc"
-    return f"results/drum/convergence/{gconfig.grid_label(f)}/fields.nc"
+        return RESULTS + "/drum/flow/fields.nc"
+    return f"{RESULTS}/drum/convergence/{gconfig.grid_label(f)}/fields.nc"
 
 
 def concentration(runs):
     """Concentration files of the given drum runs."""
-    return [f"results/drum/segregation/{r}/concentration.nc" for r in runs]
+    return [f"{RESULTS}/drum/segregation/{r}/concentration.nc" for r in runs]
 
 
 def reference_file(path):
@@ -69,7 +72,7 @@ def reference_file(path):
 
 def figure(name):
     """The PNG and PDF of a figure under results/figures."""
-    return [f"results/figures/{name}.{ext}" for ext in FIGURE_FORMATS]
+    return [f"{RESULTS}/figures/{name}.{ext}" for ext in FIGURE_FORMATS]
 
 
 def all_targets():
@@ -79,8 +82,8 @@ def all_targets():
         + figure("fig06")
         + figure("fig07")
         + figure("verification_ads")
-        + ["results/verification/ads.csv", "results/tables/ads_grid_study.csv"]
-        + ["results/tables/drum_runs.csv"]
+        + [RESULTS + "/verification/ads.csv", RESULTS + "/tables/ads_grid_study.csv"]
+        + [RESULTS + "/tables/drum_runs.csv"]
         + fem_targets()
         + studies_targets()
         + hopper_targets()

@@ -9,15 +9,15 @@ rule run_ads_verification:
         code=package_code("ads"),
     output:
         table=report(
-            "results/verification/ads.csv", caption="../report/ads_csv.rst", category="Verification"
+            RESULTS + "/verification/ads.csv", caption="../report/ads_csv.rst", category="Verification"
         ),
-        record="results/verification/ads.yaml",
+        record=RESULTS + "/verification/ads.yaml",
     params:
         quick=config["verification"]["quick"],
     log:
-        "results/verification/logs/run_ads_verification.log",
+        RESULTS + "/verification/logs/run_ads_verification.log",
     benchmark:
-        "results/verification/benchmarks/run_ads_verification.tsv"
+        RESULTS + "/verification/benchmarks/run_ads_verification.tsv"
     threads: 1
     resources:
         mem_mb=2000,
@@ -32,8 +32,8 @@ rule generate_flow_field_on_grid:
     input:
         code=package_code("flows", "io.py"),
     output:
-        flow="results/{scene}/convergence/{grid}/fields.nc",
-        record="results/{scene}/convergence/{grid}/fields.yaml",
+        flow=RESULTS + "/{scene}/convergence/{grid}/fields.nc",
+        record=RESULTS + "/{scene}/convergence/{grid}/fields.yaml",
     params:
         radius=lambda w: config["scenes"][w.scene]["geometry"]["radius"],
         delta0=lambda w: config["scenes"][w.scene]["flow"]["lens"]["delta0"],
@@ -43,9 +43,9 @@ rule generate_flow_field_on_grid:
     wildcard_constraints:
         scene=_alternatives(scenes_with_flow_source("lens")),
     log:
-        "results/{scene}/logs/generate_flow_field_on_grid/{grid}.log",
+        RESULTS + "/{scene}/logs/generate_flow_field_on_grid/{grid}.log",
     benchmark:
-        "results/{scene}/benchmarks/generate_flow_field_on_grid/{grid}.tsv"
+        RESULTS + "/{scene}/benchmarks/generate_flow_field_on_grid/{grid}.tsv"
     threads: 1
     resources:
         mem_mb=1000,
@@ -61,14 +61,14 @@ rule compare_ads_grids:
         concentration=concentration(GRID_RUNS),
         code=package_code("plotting/profiles.py"),
     output:
-        table=report("results/tables/ads_grid_study.csv", caption="../report/ads_grid_study.rst", category="Drum"),
-        record="results/tables/ads_grid_study.yaml",
+        table=report(RESULTS + "/tables/ads_grid_study.csv", caption="../report/ads_grid_study.rst", category="Drum"),
+        record=RESULTS + "/tables/ads_grid_study.yaml",
     params:
         runs=GRID_RUNS,
         grid_factors=GRID_FACTORS,
         radius=DRUM["geometry"]["radius"],
     log:
-        "results/drum/logs/compare_ads_grids.log",
+        RESULTS + "/drum/logs/compare_ads_grids.log",
     threads: 1
     resources:
         mem_mb=1000,

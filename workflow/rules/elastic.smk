@@ -14,24 +14,24 @@ rule check_elastic_constants:
     message:
         "Drum: effect of E, nu and the dilation angle on the FEM velocity field"
     input:
-        native="results/drum/flow/native.vtu",
-        summary="results/drum/flow/summary.json",
+        native=RESULTS + "/drum/flow/native.vtu",
+        summary=RESULTS + "/drum/flow/summary.json",
         code=package_code(*ELASTIC_CODE),
     output:
         check=report(
-            "results/drum/flow/elastic_check.json",
+            RESULTS + "/drum/flow/elastic_check.json",
             caption="../report/elastic_check_json.rst",
             category="FEM flow",
         ),
-        record="results/drum/flow/elastic_check.yaml",
+        record=RESULTS + "/drum/flow/elastic_check.yaml",
     params:
         material={k: DRUM["material"][k]
                   for k in ("youngs_modulus", "poisson_ratio", "dilation_angle")},
         settings=DRUM.get("elastic_check"),
     log:
-        "results/drum/logs/check_elastic_constants.log",
+        RESULTS + "/drum/logs/check_elastic_constants.log",
     benchmark:
-        "results/drum/benchmarks/check_elastic_constants.tsv"
+        RESULTS + "/drum/benchmarks/check_elastic_constants.tsv"
     threads: 1
     resources:
         mem_mb=3000,
@@ -44,17 +44,17 @@ rule plot_elastic_check:
     message:
         "Figure of the elastic-constants and dilatancy check"
     input:
-        check="results/drum/flow/elastic_check.json",
+        check=RESULTS + "/drum/flow/elastic_check.json",
         code=package_code("plotting/elastic.py"),
     output:
-        png=report("results/figures/elastic_check.png", caption="../report/elastic_check.rst",
+        png=report(RESULTS + "/figures/elastic_check.png", caption="../report/elastic_check.rst",
                    category="FEM flow"),
-        pdf="results/figures/elastic_check.pdf",
-        record="results/figures/elastic_check.yaml",
+        pdf=RESULTS + "/figures/elastic_check.pdf",
+        record=RESULTS + "/figures/elastic_check.yaml",
     params:
         dpi=config["figures"]["dpi"],
     log:
-        "results/figures/logs/plot_elastic_check.log",
+        RESULTS + "/figures/logs/plot_elastic_check.log",
     threads: 1
     resources:
         mem_mb=1000,

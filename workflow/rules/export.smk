@@ -11,20 +11,20 @@ rule export_fields:
     message:
         "FEM flow of {wildcards.scene} on the ADS grid"
     input:
-        native="results/{scene}/flow/native.vtu",
-        summary="results/{scene}/flow/summary.json",
+        native=RESULTS + "/{scene}/flow/native.vtu",
+        summary=RESULTS + "/{scene}/flow/summary.json",
         code=package_code("fem/export.py", "fem/drum.py", "io.py"),
     output:
-        flow="results/{scene}/flow/fields.nc",
-        record="results/{scene}/flow/fields.yaml",
+        flow=RESULTS + "/{scene}/flow/fields.nc",
+        record=RESULTS + "/{scene}/flow/fields.yaml",
     params:
         grid_spacing=lambda w: ads_cell_size(w.scene),
     wildcard_constraints:
         scene=_alternatives(fem_scenes("drum")),
     log:
-        "results/{scene}/logs/export_fields.log",
+        RESULTS + "/{scene}/logs/export_fields.log",
     benchmark:
-        "results/{scene}/benchmarks/export_fields.tsv"
+        RESULTS + "/{scene}/benchmarks/export_fields.tsv"
     threads: 1
     resources:
         mem_mb=2000,
@@ -37,20 +37,20 @@ rule export_fields_on_grid:
     message:
         "FEM flow of {wildcards.scene} on ADS grid {wildcards.grid}"
     input:
-        native="results/{scene}/flow/native.vtu",
-        summary="results/{scene}/flow/summary.json",
+        native=RESULTS + "/{scene}/flow/native.vtu",
+        summary=RESULTS + "/{scene}/flow/summary.json",
         code=package_code("fem/export.py", "fem/drum.py", "io.py"),
     output:
-        flow="results/{scene}/convergence/{grid}/fields.nc",
-        record="results/{scene}/convergence/{grid}/fields.yaml",
+        flow=RESULTS + "/{scene}/convergence/{grid}/fields.nc",
+        record=RESULTS + "/{scene}/convergence/{grid}/fields.yaml",
     params:
         grid_spacing=lambda w: ads_cell_size(w.scene, float(w.grid[1:])),
     wildcard_constraints:
         scene=_alternatives(fem_scenes("drum")),
     log:
-        "results/{scene}/logs/export_fields_on_grid/{grid}.log",
+        RESULTS + "/{scene}/logs/export_fields_on_grid/{grid}.log",
     benchmark:
-        "results/{scene}/benchmarks/export_fields_on_grid/{grid}.tsv"
+        RESULTS + "/{scene}/benchmarks/export_fields_on_grid/{grid}.tsv"
     threads: 1
     resources:
         mem_mb=2000,
@@ -63,22 +63,22 @@ rule export_hopper_fields:
     message:
         "FEM discharge of {wildcards.scene} on the ADS grid"
     input:
-        run="results/{scene}/flow/run.npz",
+        run=RESULTS + "/{scene}/flow/run.npz",
         code=package_code(*HOPPER_CODE, "io.py"),
     output:
-        flow="results/{scene}/flow/fields.nc",
-        summary=report("results/{scene}/flow/summary.json",
+        flow=RESULTS + "/{scene}/flow/fields.nc",
+        summary=report(RESULTS + "/{scene}/flow/summary.json",
                        caption="../report/flow_summary_json.rst", category="FEM flow"),
-        discharge="results/{scene}/flow/discharge.csv",
-        speed="results/{scene}/flow/speed.png",
-        native="results/{scene}/flow/native/flow.pvd",
-        record="results/{scene}/flow/fields.yaml",
+        discharge=RESULTS + "/{scene}/flow/discharge.csv",
+        speed=RESULTS + "/{scene}/flow/speed.png",
+        native=RESULTS + "/{scene}/flow/native/flow.pvd",
+        record=RESULTS + "/{scene}/flow/fields.yaml",
     wildcard_constraints:
         scene=_alternatives(fem_scenes("hopper")),
     log:
-        "results/{scene}/logs/export_hopper_fields.log",
+        RESULTS + "/{scene}/logs/export_hopper_fields.log",
     benchmark:
-        "results/{scene}/benchmarks/export_hopper_fields.tsv"
+        RESULTS + "/{scene}/benchmarks/export_hopper_fields.tsv"
     priority: 10  # the hopper chain to the calibration is the critical path
     threads: 1
     resources:

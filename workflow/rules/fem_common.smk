@@ -69,12 +69,12 @@ def ads_cell_size(scene, grid_factor=1.0):
 def fem_targets():
     """Final targets of the FEM part: the drum's (when its flow source is fem), Table 1 and each
     hopper's exported flow and summary."""
-    out = [f"results/{h}/flow/{f}" for h in fem_scenes("hopper")
+    out = [f"{RESULTS}/{h}/flow/{f}" for h in fem_scenes("hopper")
            for f in ("fields.nc", "summary.json")]
     if fem_scenes("drum"):
-        out += figure("fig04") + figure("fem_drum_summary") + ["results/drum/flow/fields.nc"]
+        out += figure("fig04") + figure("fem_drum_summary") + [RESULTS + "/drum/flow/fields.nc"]
     if table1_scenes():
-        out += figure("table1") + ["results/tables/table1.csv"]
+        out += figure("table1") + [RESULTS + "/tables/table1.csv"]
     if beverloo_scenes():
         out += figure("beverloo")
     return out
@@ -96,4 +96,4 @@ def elastic_targets():
     FEM solution and scenes.drum.elastic_check is configured."""
     if not fem_scenes("drum") or "elastic_check" not in DRUM:
         return []
-    return ["results/drum/flow/elastic_check.json"] + figure("elastic_check")
+    return [RESULTS + "/drum/flow/elastic_check.json"] + figure("elastic_check")

@@ -8,12 +8,12 @@ rule tabulate_table_01:
     message:
         "Table 1: FEM mesh studies of all scenes"
     input:
-        rows=expand("results/{scene}/flow/mesh_study.csv", scene=table1_scenes()),
+        rows=expand(RESULTS + "/{scene}/flow/mesh_study.csv", scene=table1_scenes()),
     output:
-        table="results/tables/table1.csv",
-        record="results/tables/table1.yaml",
+        table=RESULTS + "/tables/table1.csv",
+        record=RESULTS + "/tables/table1.yaml",
     log:
-        "results/figures/logs/tabulate_table_01.log",
+        RESULTS + "/figures/logs/tabulate_table_01.log",
     threads: 1
     resources:
         mem_mb=500,
@@ -28,17 +28,17 @@ rule tabulate_hopper_mesh_study:
     input:
         code=package_code(*HOPPER_CODE),
     output:
-        table="results/{scene}/flow/mesh_study.csv",
-        record="results/{scene}/flow/mesh_study.yaml",
+        table=RESULTS + "/{scene}/flow/mesh_study.csv",
+        record=RESULTS + "/{scene}/flow/mesh_study.yaml",
     params:
         hopper=lambda w: hopper_config(w.scene),
         mesh_levels=lambda w: config["scenes"][w.scene]["flow"]["fem"]["mesh_levels"],
     wildcard_constraints:
         scene=_alternatives(fem_scenes("hopper")),
     log:
-        "results/{scene}/logs/tabulate_hopper_mesh_study.log",
+        RESULTS + "/{scene}/logs/tabulate_hopper_mesh_study.log",
     benchmark:
-        "results/{scene}/benchmarks/tabulate_hopper_mesh_study.tsv"
+        RESULTS + "/{scene}/benchmarks/tabulate_hopper_mesh_study.tsv"
     threads: 1
     resources:
         mem_mb=3000,
@@ -53,17 +53,17 @@ rule tabulate_fem_mesh_study:
     input:
         code=package_code(*FEM_DRUM_CODE),
     output:
-        table="results/drum/flow/mesh_study.csv",
-        record="results/drum/flow/mesh_study.yaml",
+        table=RESULTS + "/drum/flow/mesh_study.csv",
+        record=RESULTS + "/drum/flow/mesh_study.yaml",
     params:
         scene=fem_scene_inputs("drum"),
         overrides={k: v for k, v in fem_overrides("drum").items() if k != "size_surface"},
         mesh_levels=DRUM["flow"]["fem"]["mesh_levels"],
         points=DRUM["flow"]["fem"].get("table1_points", 10),
     log:
-        "results/drum/logs/tabulate_fem_mesh_study.log",
+        RESULTS + "/drum/logs/tabulate_fem_mesh_study.log",
     benchmark:
-        "results/drum/benchmarks/tabulate_fem_mesh_study.tsv"
+        RESULTS + "/drum/benchmarks/tabulate_fem_mesh_study.tsv"
     threads: 1
     resources:
         mem_mb=3000,
@@ -76,19 +76,19 @@ rule plot_table_01:
     message:
         "Table 1 rendered as a figure"
     input:
-        table="results/tables/table1.csv",
+        table=RESULTS + "/tables/table1.csv",
         code=package_code("plotting/fem.py"),
     output:
-        png=report("results/figures/table1.png", caption="../report/table1.rst",
+        png=report(RESULTS + "/figures/table1.png", caption="../report/table1.rst",
                    category="FEM flow"),
-        pdf="results/figures/table1.pdf",
-        record="results/figures/table1.yaml",
+        pdf=RESULTS + "/figures/table1.pdf",
+        record=RESULTS + "/figures/table1.yaml",
     params:
         kind="table1",
         title="Table 1: FEM mesh study (velocity difference to the next finer level)",
         dpi=config["figures"]["dpi"],
     log:
-        "results/figures/logs/plot_table_01.log",
+        RESULTS + "/figures/logs/plot_table_01.log",
     threads: 1
     resources:
         mem_mb=1000,
@@ -101,19 +101,19 @@ rule plot_flow_summary:
     message:
         "Summary of the FEM drum flow rendered as a figure"
     input:
-        table="results/drum/flow/summary.json",
+        table=RESULTS + "/drum/flow/summary.json",
         code=package_code("plotting/fem.py"),
     output:
-        png=report("results/figures/fem_drum_summary.png",
+        png=report(RESULTS + "/figures/fem_drum_summary.png",
                    caption="../report/fem_drum_summary.rst", category="FEM flow"),
-        pdf="results/figures/fem_drum_summary.pdf",
-        record="results/figures/fem_drum_summary.yaml",
+        pdf=RESULTS + "/figures/fem_drum_summary.pdf",
+        record=RESULTS + "/figures/fem_drum_summary.yaml",
     params:
         kind="summary",
         title="FEM drum flow (results/drum/flow/summary.json)",
         dpi=config["figures"]["dpi"],
     log:
-        "results/figures/logs/plot_flow_summary.log",
+        RESULTS + "/figures/logs/plot_flow_summary.log",
     threads: 1
     resources:
         mem_mb=1000,
@@ -126,17 +126,17 @@ rule plot_figure_04:
     message:
         "Fig. 4: drum surface velocity, FEM vs lens model"
     input:
-        profile="results/drum/flow/surface_velocity.csv",
+        profile=RESULTS + "/drum/flow/surface_velocity.csv",
         code=package_code("plotting/fem.py"),
     output:
-        png=report("results/figures/fig04.png", caption="../report/fig04.rst", category="Drum"),
-        pdf="results/figures/fig04.pdf",
-        record="results/figures/fig04.yaml",
+        png=report(RESULTS + "/figures/fig04.png", caption="../report/fig04.rst", category="Drum"),
+        pdf=RESULTS + "/figures/fig04.pdf",
+        record=RESULTS + "/figures/fig04.yaml",
     params:
         eta_min=DRUM["flow"]["fem"]["viscosity_min"],
         dpi=config["figures"]["dpi"],
     log:
-        "results/figures/logs/plot_figure_04.log",
+        RESULTS + "/figures/logs/plot_figure_04.log",
     threads: 1
     resources:
         mem_mb=1000,
@@ -151,7 +151,7 @@ rule beverloo_study:
     input:
         code=package_code(*HOPPER_CODE),
     output:
-        study="results/{scene}/flow/beverloo.json",
+        study=RESULTS + "/{scene}/flow/beverloo.json",
     params:
         hopper=lambda w: hopper_config(w.scene),
         study=lambda w: config["scenes"][w.scene]["flow"]["fem"]["beverloo"],
@@ -159,9 +159,9 @@ rule beverloo_study:
     wildcard_constraints:
         scene=_alternatives(fem_scenes("hopper")),
     log:
-        "results/{scene}/logs/beverloo_study.log",
+        RESULTS + "/{scene}/logs/beverloo_study.log",
     benchmark:
-        "results/{scene}/benchmarks/beverloo_study.tsv"
+        RESULTS + "/{scene}/benchmarks/beverloo_study.tsv"
     threads: 1
     resources:
         mem_mb=3000,
@@ -174,17 +174,17 @@ rule plot_beverloo:
     message:
         "Discharge rate against outlet diameter (FEM) with Beverloo's correlation"
     input:
-        studies=expand("results/{scene}/flow/beverloo.json", scene=beverloo_scenes()),
+        studies=expand(RESULTS + "/{scene}/flow/beverloo.json", scene=beverloo_scenes()),
         code=package_code("plotting/fem.py"),
     output:
-        png=report("results/figures/beverloo.png", caption="../report/beverloo.rst",
+        png=report(RESULTS + "/figures/beverloo.png", caption="../report/beverloo.rst",
                    category="FEM flow"),
-        pdf="results/figures/beverloo.pdf",
-        record="results/figures/beverloo.yaml",
+        pdf=RESULTS + "/figures/beverloo.pdf",
+        record=RESULTS + "/figures/beverloo.yaml",
     params:
         dpi=config["figures"]["dpi"],
     log:
-        "results/figures/logs/plot_beverloo.log",
+        RESULTS + "/figures/logs/plot_beverloo.log",
     threads: 1
     resources:
         mem_mb=1000,

@@ -9,15 +9,15 @@ rule plot_figure_05:
         concentration=concentration([SNAPSHOT_RUN]),
         code=package_code("plotting"),
     output:
-        png=report("results/figures/fig05.png", caption="../report/fig05.rst", category="Drum"),
-        pdf="results/figures/fig05.pdf",
-        record="results/figures/fig05.yaml",
+        png=report(RESULTS + "/figures/fig05.png", caption="../report/fig05.rst", category="Drum"),
+        pdf=RESULTS + "/figures/fig05.pdf",
+        record=RESULTS + "/figures/fig05.yaml",
     params:
         times=DRUM["figures"]["snapshot_times"],
         radius=DRUM["geometry"]["radius"],
         dpi=config["figures"]["dpi"],
     log:
-        "results/figures/logs/plot_figure_05.log",
+        RESULTS + "/figures/logs/plot_figure_05.log",
     threads: 1
     resources:
         mem_mb=1000,
@@ -34,14 +34,14 @@ rule plot_figure_06:
         reference=reference_file(DRUM["reference"].get("dem_centreline")),
         code=package_code("plotting"),
     output:
-        png=report("results/figures/fig06.png", caption="../report/fig06.rst", category="Drum"),
-        pdf="results/figures/fig06.pdf",
-        record="results/figures/fig06.yaml",
+        png=report(RESULTS + "/figures/fig06.png", caption="../report/fig06.rst", category="Drum"),
+        pdf=RESULTS + "/figures/fig06.pdf",
+        record=RESULTS + "/figures/fig06.yaml",
     params:
         radius=DRUM["geometry"]["radius"],
         dpi=config["figures"]["dpi"],
     log:
-        "results/figures/logs/plot_figure_06.log",
+        RESULTS + "/figures/logs/plot_figure_06.log",
     threads: 1
     resources:
         mem_mb=1000,
@@ -58,16 +58,16 @@ rule plot_figure_07:
         sweep_S=concentration(SWEEP_S),
         code=package_code("plotting"),
     output:
-        png=report("results/figures/fig07.png", caption="../report/fig07.rst", category="Drum"),
-        pdf="results/figures/fig07.pdf",
-        record="results/figures/fig07.yaml",
+        png=report(RESULTS + "/figures/fig07.png", caption="../report/fig07.rst", category="Drum"),
+        pdf=RESULTS + "/figures/fig07.pdf",
+        record=RESULTS + "/figures/fig07.yaml",
     params:
         D=[DRUM_RUNS[r]["diffusivity"] for r in SWEEP_D],
         S=[DRUM_RUNS[r]["percolation_length"] for r in SWEEP_S],
         radius=DRUM["geometry"]["radius"],
         dpi=config["figures"]["dpi"],
     log:
-        "results/figures/logs/plot_figure_07.log",
+        RESULTS + "/figures/logs/plot_figure_07.log",
     threads: 1
     resources:
         mem_mb=1000,
@@ -80,20 +80,20 @@ rule plot_ads_verification:
     message:
         "ADS verification figure"
     input:
-        table="results/verification/ads.csv",
+        table=RESULTS + "/verification/ads.csv",
         code=package_code("plotting"),
     output:
         png=report(
-            "results/figures/verification_ads.png",
+            RESULTS + "/figures/verification_ads.png",
             caption="../report/verification_ads.rst",
             category="Verification",
         ),
-        pdf="results/figures/verification_ads.pdf",
-        record="results/figures/verification_ads.yaml",
+        pdf=RESULTS + "/figures/verification_ads.pdf",
+        record=RESULTS + "/figures/verification_ads.yaml",
     params:
         dpi=config["figures"]["dpi"],
     log:
-        "results/figures/logs/plot_ads_verification.log",
+        RESULTS + "/figures/logs/plot_ads_verification.log",
     threads: 1
     resources:
         mem_mb=1000,

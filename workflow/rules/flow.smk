@@ -13,8 +13,8 @@ rule generate_flow_field:
     input:
         code=package_code("flows", "io.py"),
     output:
-        flow="results/{scene}/flow/fields.nc",
-        record="results/{scene}/flow/fields.yaml",
+        flow=RESULTS + "/{scene}/flow/fields.nc",
+        record=RESULTS + "/{scene}/flow/fields.yaml",
     params:
         radius=lambda w: config["scenes"][w.scene]["geometry"]["radius"],
         delta0=lambda w: config["scenes"][w.scene]["flow"]["lens"]["delta0"],
@@ -24,9 +24,9 @@ rule generate_flow_field:
     wildcard_constraints:
         scene=_alternatives(scenes_with_flow_source("lens")),
     log:
-        "results/{scene}/logs/generate_flow_field.log",
+        RESULTS + "/{scene}/logs/generate_flow_field.log",
     benchmark:
-        "results/{scene}/benchmarks/generate_flow_field.tsv"
+        RESULTS + "/{scene}/benchmarks/generate_flow_field.tsv"
     threads: 1
     resources:
         mem_mb=1000,
@@ -39,17 +39,17 @@ rule solve_flow:
     message:
         "FEM flow of {wildcards.scene} (steady, computed free surface)"
     input:
-        mesh="results/{scene}/mesh/mesh.json",
+        mesh=RESULTS + "/{scene}/mesh/mesh.json",
         code=package_code(*FEM_DRUM_CODE, "io.py"),
     output:
-        native="results/{scene}/flow/native.vtu",
+        native=RESULTS + "/{scene}/flow/native.vtu",
         summary=report(
-            "results/{scene}/flow/summary.json",
+            RESULTS + "/{scene}/flow/summary.json",
             caption="../report/flow_summary_json.rst",
             category="FEM flow",
         ),
-        profile="results/{scene}/flow/surface_velocity.csv",
-        record="results/{scene}/flow/solve_flow.yaml",
+        profile=RESULTS + "/{scene}/flow/surface_velocity.csv",
+        record=RESULTS + "/{scene}/flow/solve_flow.yaml",
     params:
         scene=lambda w: fem_scene_inputs(w.scene),
         overrides=lambda w: fem_overrides(w.scene),
@@ -57,9 +57,9 @@ rule solve_flow:
     wildcard_constraints:
         scene=_alternatives(fem_scenes("drum")),
     log:
-        "results/{scene}/logs/solve_flow.log",
+        RESULTS + "/{scene}/logs/solve_flow.log",
     benchmark:
-        "results/{scene}/benchmarks/solve_flow.tsv"
+        RESULTS + "/{scene}/benchmarks/solve_flow.tsv"
     threads: 1
     resources:
         mem_mb=3000,
@@ -72,19 +72,19 @@ rule solve_hopper_flow:
     message:
         "FEM discharge of {wildcards.scene} (quasi-static stages, descending free surface)"
     input:
-        mesh="results/{scene}/mesh/initial.json",
+        mesh=RESULTS + "/{scene}/mesh/initial.json",
         code=package_code(*HOPPER_CODE, "io.py"),
     output:
-        run="results/{scene}/flow/run.npz",
-        record="results/{scene}/flow/solve_flow.yaml",
+        run=RESULTS + "/{scene}/flow/run.npz",
+        record=RESULTS + "/{scene}/flow/solve_flow.yaml",
     params:
         hopper=lambda w: hopper_config(w.scene),
     wildcard_constraints:
         scene=_alternatives(fem_scenes("hopper")),
     log:
-        "results/{scene}/logs/solve_hopper_flow.log",
+        RESULTS + "/{scene}/logs/solve_hopper_flow.log",
     benchmark:
-        "results/{scene}/benchmarks/solve_hopper_flow.tsv"
+        RESULTS + "/{scene}/benchmarks/solve_hopper_flow.tsv"
     priority: 10  # the hopper chain to the calibration is the critical path
     threads: 1
     resources:

@@ -58,11 +58,11 @@ def hopper_reference(scene):
     path = config["scenes"][scene].get("reference", {}).get("discharge")
     if path:
         return reference_file(path)
-    return [f"results/{scene}/reference/synthetic_twin.csv"]
+    return [f"{RESULTS}/{scene}/reference/synthetic_twin.csv"]
 
 
 def hopper_samples(scene, labels):
-    return [f"results/{scene}/segregation/{r}/samples.csv" for r in labels]
+    return [f"{RESULTS}/{scene}/segregation/{r}/samples.csv" for r in labels]
 
 
 def hopper_targets():
@@ -70,7 +70,7 @@ def hopper_targets():
     if CAL_SCENE not in HOPPERS:
         return []
     out = (figure("fig08") + figure("fig09") + figure("hopper_geometry")
-           + ["results/tables/calibration.csv", "results/tables/hopper_geometry.csv"])
+           + [RESULTS + "/tables/calibration.csv", RESULTS + "/tables/hopper_geometry.csv"])
     if "hopper15" in HOPPERS:
         out += figure("fig10") + figure("fig11")
     if CAL_SCENE == "hopper55" and PREDICTIONS.get("hopper55"):
@@ -84,12 +84,12 @@ rule hopper_ads_run:
     message:
         "ADS discharge run {wildcards.hrun} of {wildcards.scene}"
     input:
-        flow="results/{scene}/flow/fields.nc",
+        flow=RESULTS + "/{scene}/flow/fields.nc",
         code=package_code(*HOPPER_CODE_ADS),
     output:
-        concentration="results/{scene}/segregation/{hrun}/concentration.nc",
-        samples="results/{scene}/segregation/{hrun}/samples.csv",
-        record="results/{scene}/segregation/{hrun}/samples.yaml",
+        concentration=RESULTS + "/{scene}/segregation/{hrun}/concentration.nc",
+        samples=RESULTS + "/{scene}/segregation/{hrun}/samples.csv",
+        record=RESULTS + "/{scene}/segregation/{hrun}/samples.yaml",
     wildcard_constraints:
         scene=_alternatives(HOPPERS),
         hrun=_alternatives(sorted({r for s in HOPPER_RUNS.values() for r in s})),
@@ -101,9 +101,9 @@ rule hopper_ads_run:
         scheme=HSEG["scheme"],
         refine=1,
     log:
-        "results/{scene}/logs/hopper_ads_run/{hrun}.log",
+        RESULTS + "/{scene}/logs/hopper_ads_run/{hrun}.log",
     benchmark:
-        "results/{scene}/benchmarks/hopper_ads_run/{hrun}.tsv"
+        RESULTS + "/{scene}/benchmarks/hopper_ads_run/{hrun}.tsv"
     priority: 10  # the hopper chain to the calibration is the critical path
     threads: 1
     resources:
@@ -117,13 +117,13 @@ rule hopper_synthetic_twin:
     message:
         "Synthetic-twin reference of {wildcards.scene}: finer ADS grid, known S, seeded noise"
     input:
-        flow="results/{scene}/flow/fields.nc",
+        flow=RESULTS + "/{scene}/flow/fields.nc",
         code=package_code(*HOPPER_CODE_ADS),
     output:
-        concentration="results/{scene}/reference/twin_concentration.nc",
-        samples="results/{scene}/reference/twin_samples.csv",
-        reference="results/{scene}/reference/synthetic_twin.csv",
-        record="results/{scene}/reference/synthetic_twin.yaml",
+        concentration=RESULTS + "/{scene}/reference/twin_concentration.nc",
+        samples=RESULTS + "/{scene}/reference/twin_samples.csv",
+        reference=RESULTS + "/{scene}/reference/synthetic_twin.csv",
+        record=RESULTS + "/{scene}/reference/synthetic_twin.yaml",
     wildcard_constraints:
         scene=_alternatives(HOPPERS),
     params:
@@ -137,9 +137,9 @@ rule hopper_synthetic_twin:
         noise=HSEG["twin"]["noise"],
         seed=HSEG["twin"]["seed"],
     log:
-        "results/{scene}/logs/hopper_synthetic_twin.log",
+        RESULTS + "/{scene}/logs/hopper_synthetic_twin.log",
     benchmark:
-        "results/{scene}/benchmarks/hopper_synthetic_twin.tsv"
+        RESULTS + "/{scene}/benchmarks/hopper_synthetic_twin.tsv"
     priority: 10  # the hopper chain to the calibration is the critical path
     threads: 1
     resources:
@@ -153,13 +153,13 @@ rule hopper_prediction:
     message:
         "ADS prediction of {wildcards.scene}, fines {wildcards.c0}, at the calibrated S"
     input:
-        flow="results/{scene}/flow/fields.nc",
-        calibration=f"results/{CAL_SCENE}/calibration/calibration.json",
+        flow=RESULTS + "/{scene}/flow/fields.nc",
+        calibration=f"{RESULTS}/{CAL_SCENE}/calibration/calibration.json",
         code=package_code(*HOPPER_CODE_ADS),
     output:
-        concentration="results/{scene}/prediction/c{c0}/concentration.nc",
-        samples="results/{scene}/prediction/c{c0}/samples.csv",
-        record="results/{scene}/prediction/c{c0}/samples.yaml",
+        concentration=RESULTS + "/{scene}/prediction/c{c0}/concentration.nc",
+        samples=RESULTS + "/{scene}/prediction/c{c0}/samples.csv",
+        record=RESULTS + "/{scene}/prediction/c{c0}/samples.yaml",
     wildcard_constraints:
         scene=_alternatives(HOPPERS),
         c0=r"[0-9.]+",
@@ -171,9 +171,9 @@ rule hopper_prediction:
         scheme=HSEG["scheme"],
         refine=1,
     log:
-        "results/{scene}/logs/hopper_prediction/c{c0}.log",
+        RESULTS + "/{scene}/logs/hopper_prediction/c{c0}.log",
     benchmark:
-        "results/{scene}/benchmarks/hopper_prediction/c{c0}.tsv"
+        RESULTS + "/{scene}/benchmarks/hopper_prediction/c{c0}.tsv"
     priority: 10  # the hopper chain to the calibration is the critical path
     threads: 1
     resources:
@@ -188,9 +188,9 @@ use rule hopper_prediction as hopper_prediction_refined with:
         "ADS prediction of {wildcards.scene}, fines {wildcards.c0}, at the calibrated S on the "
         "flow grid refined {wildcards.refine}x (Fig. 10 grid check)"
     output:
-        concentration="results/{scene}/prediction/c{c0}_refine{refine}/concentration.nc",
-        samples="results/{scene}/prediction/c{c0}_refine{refine}/samples.csv",
-        record="results/{scene}/prediction/c{c0}_refine{refine}/samples.yaml",
+        concentration=RESULTS + "/{scene}/prediction/c{c0}_refine{refine}/concentration.nc",
+        samples=RESULTS + "/{scene}/prediction/c{c0}_refine{refine}/samples.csv",
+        record=RESULTS + "/{scene}/prediction/c{c0}_refine{refine}/samples.yaml",
     params:
         run=lambda w: {"S": "calibrated", "c0": float(w.c0), "geometry": HSEG["geometry"]},
         diffusivity=lambda w: hopper_diffusivity(w.scene),
@@ -199,9 +199,9 @@ use rule hopper_prediction as hopper_prediction_refined with:
         scheme=HSEG["scheme"],
         refine=lambda w: int(w.refine),
     log:
-        "results/{scene}/logs/hopper_prediction/c{c0}_refine{refine}.log",
+        RESULTS + "/{scene}/logs/hopper_prediction/c{c0}_refine{refine}.log",
     benchmark:
-        "results/{scene}/benchmarks/hopper_prediction/c{c0}_refine{refine}.tsv"
+        RESULTS + "/{scene}/benchmarks/hopper_prediction/c{c0}_refine{refine}.tsv"
     resources:
         mem_mb=6000,
         runtime=60,
@@ -213,11 +213,11 @@ def _refined_prediction():
     if k == 1:
         return []
     c0 = PREDICTIONS["hopper15"][0]
-    return [f"results/hopper15/prediction/c{c0:g}_refine{k}/concentration.nc"]
+    return [f"{RESULTS}/hopper15/prediction/c{c0:g}_refine{k}/concentration.nc"]
 
 
 def _prediction(scene, c0):
-    return f"results/{scene}/prediction/c{c0:g}/samples.csv"
+    return f"{RESULTS}/{scene}/prediction/c{c0:g}/samples.csv"
 
 
 def _geometry_runs():
@@ -236,17 +236,17 @@ rule compare_hopper_geometry:
         samples=[f for s, rs in _geometry_runs().items() for f in hopper_samples(s, rs)],
         code=package_code("hopper_ads.py", "plotting/hopper.py"),
     output:
-        table=report("results/tables/hopper_geometry.csv",
+        table=report(RESULTS + "/tables/hopper_geometry.csv",
                      caption="../report/hopper_geometry_table.rst", category="Hopper"),
-        png=report("results/figures/hopper_geometry.png",
+        png=report(RESULTS + "/figures/hopper_geometry.png",
                    caption="../report/hopper_geometry.rst", category="Hopper"),
-        pdf="results/figures/hopper_geometry.pdf",
-        record="results/figures/hopper_geometry.yaml",
+        pdf=RESULTS + "/figures/hopper_geometry.pdf",
+        record=RESULTS + "/figures/hopper_geometry.yaml",
     params:
         runs=_geometry_runs(),
         dpi=config["figures"]["dpi"],
     log:
-        "results/logs/compare_hopper_geometry.log",
+        RESULTS + "/logs/compare_hopper_geometry.log",
     threads: 1
     resources:
         mem_mb=1000,
@@ -260,12 +260,12 @@ rule hopper_surface_tracer:
         "Passive surface tracer (S = 0) in {wildcards.scene}: when surface material reaches the "
         "outlet"
     input:
-        flow="results/{scene}/flow/fields.nc",
+        flow=RESULTS + "/{scene}/flow/fields.nc",
         code=package_code(*HOPPER_CODE_ADS),
     output:
-        concentration="results/{scene}/segregation/surface_tracer/concentration.nc",
-        samples="results/{scene}/segregation/surface_tracer/samples.csv",
-        record="results/{scene}/segregation/surface_tracer/samples.yaml",
+        concentration=RESULTS + "/{scene}/segregation/surface_tracer/concentration.nc",
+        samples=RESULTS + "/{scene}/segregation/surface_tracer/samples.csv",
+        record=RESULTS + "/{scene}/segregation/surface_tracer/samples.yaml",
     wildcard_constraints:
         scene=_alternatives(HOPPERS),
     params:
@@ -276,9 +276,9 @@ rule hopper_surface_tracer:
         output_every=HSEG["output_every"],
         scheme=HSEG["scheme"],
     log:
-        "results/{scene}/logs/hopper_surface_tracer.log",
+        RESULTS + "/{scene}/logs/hopper_surface_tracer.log",
     benchmark:
-        "results/{scene}/benchmarks/hopper_surface_tracer.tsv"
+        RESULTS + "/{scene}/benchmarks/hopper_surface_tracer.tsv"
     threads: 1
     resources:
         mem_mb=3000,
@@ -292,17 +292,17 @@ rule plot_figure_10:
         "Fig. 10: snapshots of the 15 deg hopper; where it segregates, where the coarse goes, "
         "when it leaves"
     input:
-        flow="results/hopper15/flow/fields.nc",
+        flow=RESULTS + "/hopper15/flow/fields.nc",
         concentration=lambda w: _prediction("hopper15", PREDICTIONS["hopper15"][0]).replace(
             "samples.csv", "concentration.nc"),
-        tracer="results/hopper15/segregation/surface_tracer/concentration.nc",
+        tracer=RESULTS + "/hopper15/segregation/surface_tracer/concentration.nc",
         refined=lambda w: _refined_prediction(),
         code=package_code("hopper_ads.py", "plotting/hopper.py"),
     output:
-        png=report("results/figures/fig10.png", caption="../report/fig10.rst", category="Hopper"),
-        pdf="results/figures/fig10.pdf",
-        measures="results/figures/fig10_measures.json",
-        record="results/figures/fig10.yaml",
+        png=report(RESULTS + "/figures/fig10.png", caption="../report/fig10.rst", category="Hopper"),
+        pdf=RESULTS + "/figures/fig10.pdf",
+        measures=RESULTS + "/figures/fig10_measures.json",
+        record=RESULTS + "/figures/fig10.yaml",
     params:
         fractions=HSEG["snapshot_fractions"],
         sample_fraction=HSEG["sample_fraction"],
@@ -312,7 +312,7 @@ rule plot_figure_10:
         grid_refine=HSEG["surface_tracer"]["grid_refine"],
         dpi=config["figures"]["dpi"],
     log:
-        "results/logs/plot_figure_10.log",
+        RESULTS + "/logs/plot_figure_10.log",
     threads: 1
     resources:
         mem_mb=2000,
@@ -327,20 +327,20 @@ rule plot_hopper_curves:
     input:
         samples=lambda w: _curve_inputs(w.fig)["samples"],
         reference=lambda w: _curve_inputs(w.fig)["reference"],
-        calibration=f"results/{CAL_SCENE}/calibration/calibration.json",
+        calibration=f"{RESULTS}/{CAL_SCENE}/calibration/calibration.json",
         code=package_code("hopper_ads.py", "plotting/hopper.py"),
     output:
-        png=report("results/figures/fig{fig}.png", caption="../report/hopper_curves.rst",
+        png=report(RESULTS + "/figures/fig{fig}.png", caption="../report/hopper_curves.rst",
                    category="Hopper"),
-        pdf="results/figures/fig{fig}.pdf",
-        record="results/figures/fig{fig}.yaml",
+        pdf=RESULTS + "/figures/fig{fig}.pdf",
+        record=RESULTS + "/figures/fig{fig}.yaml",
     wildcard_constraints:
         fig="08|11|12",
     params:
         spec=lambda w: _curve_inputs(w.fig)["spec"],
         dpi=config["figures"]["dpi"],
     log:
-        "results/logs/plot_figure_{fig}.log",
+        RESULTS + "/logs/plot_figure_{fig}.log",
     threads: 1
     resources:
         mem_mb=1000,

@@ -9,17 +9,17 @@ rule generate_mesh:
     input:
         code=package_code(*FEM_DRUM_CODE),
     output:
-        mesh="results/{scene}/mesh/initial.vtu",
-        info="results/{scene}/mesh/mesh.json",
+        mesh=RESULTS + "/{scene}/mesh/initial.vtu",
+        info=RESULTS + "/{scene}/mesh/mesh.json",
     params:
         scene=lambda w: fem_scene_inputs(w.scene),
         overrides=lambda w: fem_overrides(w.scene),
     wildcard_constraints:
         scene=_alternatives(fem_scenes("drum")),
     log:
-        "results/{scene}/logs/generate_mesh.log",
+        RESULTS + "/{scene}/logs/generate_mesh.log",
     benchmark:
-        "results/{scene}/benchmarks/generate_mesh.tsv"
+        RESULTS + "/{scene}/benchmarks/generate_mesh.tsv"
     threads: 1
     resources:
         mem_mb=1000,
@@ -34,16 +34,16 @@ rule generate_hopper_mesh:
     input:
         code=package_code(*HOPPER_CODE),
     output:
-        mesh="results/{scene}/mesh/initial.vtu",
-        info="results/{scene}/mesh/initial.json",
+        mesh=RESULTS + "/{scene}/mesh/initial.vtu",
+        info=RESULTS + "/{scene}/mesh/initial.json",
     params:
         hopper=lambda w: hopper_config(w.scene),
     wildcard_constraints:
         scene=_alternatives(fem_scenes("hopper")),
     log:
-        "results/{scene}/logs/generate_hopper_mesh.log",
+        RESULTS + "/{scene}/logs/generate_hopper_mesh.log",
     benchmark:
-        "results/{scene}/benchmarks/generate_hopper_mesh.tsv"
+        RESULTS + "/{scene}/benchmarks/generate_hopper_mesh.tsv"
     priority: 10  # the hopper chain to the calibration is the critical path
     threads: 1
     resources:

@@ -11,8 +11,8 @@ rule solve_segregation:
         flow=lambda w: drum_flow(w.run),
         code=package_code("ads"),
     output:
-        concentration="results/drum/segregation/{run}/concentration.nc",
-        record="results/drum/segregation/{run}/concentration.yaml",
+        concentration=RESULTS + "/drum/segregation/{run}/concentration.nc",
+        record=RESULTS + "/drum/segregation/{run}/concentration.yaml",
     params:
         diffusivity=lambda w: DRUM_RUNS[w.run]["diffusivity"],
         percolation_length=lambda w: DRUM_RUNS[w.run]["percolation_length"],
@@ -24,9 +24,9 @@ rule solve_segregation:
         steady_tol=lambda w: gconfig.run_settings(DRUM, DRUM_RUNS[w.run])["steady_tol"],
         steady_solver=lambda w: gconfig.run_settings(DRUM, DRUM_RUNS[w.run])["steady_solver"],
     log:
-        "results/drum/logs/solve_segregation/{run}.log",
+        RESULTS + "/drum/logs/solve_segregation/{run}.log",
     benchmark:
-        "results/drum/benchmarks/solve_segregation/{run}.tsv"
+        RESULTS + "/drum/benchmarks/solve_segregation/{run}.tsv"
     threads: 1
     resources:
         mem_mb=2000,
@@ -42,13 +42,13 @@ rule tabulate_drum_runs:
         concentration=concentration(DRUM_RUNS),
         code=package_code("plotting/profiles.py"),
     output:
-        table=report("results/tables/drum_runs.csv", caption="../report/drum_runs.rst", category="Drum"),
-        record="results/tables/drum_runs.yaml",
+        table=report(RESULTS + "/tables/drum_runs.csv", caption="../report/drum_runs.rst", category="Drum"),
+        record=RESULTS + "/tables/drum_runs.yaml",
     params:
         runs={r: {k: v for k, v in DRUM_RUNS[r].items() if k != "roles"} for r in DRUM_RUNS},
         radius=DRUM["geometry"]["radius"],
     log:
-        "results/drum/logs/tabulate_drum_runs.log",
+        RESULTS + "/drum/logs/tabulate_drum_runs.log",
     threads: 1
     resources:
         mem_mb=1000,

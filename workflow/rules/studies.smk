@@ -7,10 +7,10 @@ def studies_targets():
     """Final targets of the studies: tables and figures."""
     return (
         [
-            "results/tables/work_precision_ads.csv",
-            "results/tables/work_precision_ads_ratio.csv",
-            "results/tables/work_precision_fem.csv",
-            "results/tables/stability_map.csv",
+            RESULTS + "/tables/work_precision_ads.csv",
+            RESULTS + "/tables/work_precision_ads_ratio.csv",
+            RESULTS + "/tables/work_precision_fem.csv",
+            RESULTS + "/tables/stability_map.csv",
         ]
         + figure("work_precision")
         + figure("stability_map")
@@ -24,16 +24,16 @@ rule run_ads_work_precision_study:
         code=package_code("ads", "flows", "studies"),
     output:
         table=report(
-            "results/tables/work_precision_ads.csv",
+            RESULTS + "/tables/work_precision_ads.csv",
             caption="../report/work_precision_ads.rst",
             category="Studies",
         ),
         ratio=report(
-            "results/tables/work_precision_ads_ratio.csv",
+            RESULTS + "/tables/work_precision_ads_ratio.csv",
             caption="../report/work_precision_ratio.rst",
             category="Studies",
         ),
-        record="results/tables/work_precision_ads.yaml",
+        record=RESULTS + "/tables/work_precision_ads.yaml",
     params:
         exact_grids=STUDIES["work_precision"]["ads_exact_grids"],
         drum_grids=STUDIES["work_precision"]["ads_drum_grids"],
@@ -47,9 +47,9 @@ rule run_ads_work_precision_study:
         percolation_length=DRUM["segregation"]["percolation_length"],
         initial_fines=DRUM["segregation"]["initial_fines"],
     log:
-        "results/studies/logs/run_ads_work_precision_study.log",
+        RESULTS + "/studies/logs/run_ads_work_precision_study.log",
     benchmark:
-        "results/studies/benchmarks/run_ads_work_precision_study.tsv"
+        RESULTS + "/studies/benchmarks/run_ads_work_precision_study.tsv"
     threads: 1
     resources:
         mem_mb=3000,
@@ -65,11 +65,11 @@ rule run_fem_work_precision_study:
         code=package_code("fem", "ads", "studies", "plotting/profiles.py"),
     output:
         table=report(
-            "results/tables/work_precision_fem.csv",
+            RESULTS + "/tables/work_precision_fem.csv",
             caption="../report/work_precision_fem.rst",
             category="Studies",
         ),
-        record="results/tables/work_precision_fem.yaml",
+        record=RESULTS + "/tables/work_precision_fem.yaml",
     params:
         scene=DRUM,
         sizes=STUDIES["work_precision"]["fem_sizes"],
@@ -77,9 +77,9 @@ rule run_fem_work_precision_study:
         grid_spacing=STUDIES["work_precision"]["fem_grid_spacing"],
         steady_tol=STUDIES["work_precision"]["ads_steady_tol"],
     log:
-        "results/studies/logs/run_fem_work_precision_study.log",
+        RESULTS + "/studies/logs/run_fem_work_precision_study.log",
     benchmark:
-        "results/studies/benchmarks/run_fem_work_precision_study.tsv"
+        RESULTS + "/studies/benchmarks/run_fem_work_precision_study.tsv"
     threads: 1
     resources:
         mem_mb=3000,
@@ -94,17 +94,17 @@ rule run_stability_map_part:
     input:
         code=package_code("ads", "fem", "flows", "studies"),
     output:
-        table="results/studies/stability_{part}.csv",
-        record="results/studies/stability_{part}.yaml",
+        table=RESULTS + "/studies/stability_{part}.csv",
+        record=RESULTS + "/studies/stability_{part}.yaml",
     params:
         part=lambda w: w.part,
         options=lambda w: STUDIES["stability"][w.part],
     wildcard_constraints:
         part="ads|fem",
     log:
-        "results/studies/logs/run_stability_map_{part}.log",
+        RESULTS + "/studies/logs/run_stability_map_{part}.log",
     benchmark:
-        "results/studies/benchmarks/run_stability_map_{part}.tsv"
+        RESULTS + "/studies/benchmarks/run_stability_map_{part}.tsv"
     threads: 1
     resources:
         mem_mb=3000,
@@ -117,17 +117,17 @@ rule tabulate_stability_map:
     message:
         "Stability map table"
     input:
-        parts=expand("results/studies/stability_{part}.csv", part=["ads", "fem"]),
+        parts=expand(RESULTS + "/studies/stability_{part}.csv", part=["ads", "fem"]),
         code=package_code("studies"),
     output:
         table=report(
-            "results/tables/stability_map.csv",
+            RESULTS + "/tables/stability_map.csv",
             caption="../report/stability_map.rst",
             category="Studies",
         ),
-        record="results/tables/stability_map.yaml",
+        record=RESULTS + "/tables/stability_map.yaml",
     log:
-        "results/studies/logs/tabulate_stability_map.log",
+        RESULTS + "/studies/logs/tabulate_stability_map.log",
     threads: 1
     resources:
         mem_mb=500,
@@ -140,21 +140,21 @@ rule plot_work_precision_study:
     message:
         "Work-precision figure"
     input:
-        ads="results/tables/work_precision_ads.csv",
-        fem="results/tables/work_precision_fem.csv",
+        ads=RESULTS + "/tables/work_precision_ads.csv",
+        fem=RESULTS + "/tables/work_precision_fem.csv",
         code=package_code("plotting"),
     output:
         png=report(
-            "results/figures/work_precision.png",
+            RESULTS + "/figures/work_precision.png",
             caption="../report/work_precision.rst",
             category="Studies",
         ),
-        pdf="results/figures/work_precision.pdf",
-        record="results/figures/work_precision.yaml",
+        pdf=RESULTS + "/figures/work_precision.pdf",
+        record=RESULTS + "/figures/work_precision.yaml",
     params:
         dpi=config["figures"]["dpi"],
     log:
-        "results/figures/logs/plot_work_precision_study.log",
+        RESULTS + "/figures/logs/plot_work_precision_study.log",
     threads: 1
     resources:
         mem_mb=1000,
@@ -167,20 +167,20 @@ rule plot_stability_map:
     message:
         "Stability-map figure"
     input:
-        table="results/tables/stability_map.csv",
+        table=RESULTS + "/tables/stability_map.csv",
         code=package_code("plotting"),
     output:
         png=report(
-            "results/figures/stability_map.png",
+            RESULTS + "/figures/stability_map.png",
             caption="../report/stability_map_figure.rst",
             category="Studies",
         ),
-        pdf="results/figures/stability_map.pdf",
-        record="results/figures/stability_map.yaml",
+        pdf=RESULTS + "/figures/stability_map.pdf",
+        record=RESULTS + "/figures/stability_map.yaml",
     params:
         dpi=config["figures"]["dpi"],
     log:
-        "results/figures/logs/plot_stability_map.log",
+        RESULTS + "/figures/logs/plot_stability_map.log",
     threads: 1
     resources:
         mem_mb=1000,

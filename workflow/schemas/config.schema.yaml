@@ -7,6 +7,13 @@ type: object
 additionalProperties: false
 required: [scenes, verification, figures]
 properties:
+  results_dir:
+    type: string
+    minLength: 1
+    default: results
+    description: >-
+      Directory (relative to the workflow) under which every output is written, by scene, with
+      figures/, tables/, verification/ and logs/ beside the scenes.
   scenes:
     type: object
     description: The simulated systems, by name.
