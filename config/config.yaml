@@ -311,3 +311,8 @@ hopper_segregation:
     coarse_drop: 0.02            # 1, coarse arrival: first sample with x_i/x_f <= 0.98 [assumed]
     grid_refine: 2               # 1, Fig. 10 grid check: the same prediction on the flow grid
                                  #   refined this many times per direction; 1 = no check
+    order_sensitivity:           # Fig. 10 "when" over a grid of (S, D): one run per pair with the
+                                 #   prediction's initial fines and balance and a scalar D
+                                 #   (hopper_ads.order_sensitivity)
+      percolation_length: null   # m; null = the calibration sweep list
+      diffusivity_factors: [0.5, 1.0, 4.0]  # 1, multiples of the hopper's configured D

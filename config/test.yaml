@@ -79,3 +79,7 @@ hopper_segregation:
     refine: 2
     noise: 0.001                 # 1, small: a tenth of the load gives a weak segregation signal
   snapshot_fractions: [0.0, 0.05, 0.1]
+  surface_tracer:
+    order_sensitivity:
+      percolation_length: [1.0e-3, 2.0e-3]  # m, two runs of the short test flow
+      diffusivity_factors: [1.0]            # 1

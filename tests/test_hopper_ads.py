@@ -138,3 +138,26 @@ def test_surface_tracer_without_segregation_is_passive_and_conserved(vessel):
     assert a["coarse_arrival_m"] == s["m_mid"][int(np.argmax(s["fines"] >= 0.04))]
     with pytest.raises(ParameterError, match="tracer_share"):
         hopper_ads.arrival_comparison(seg, s, coarse_drop=0.02, tracer_share=1.5)
+
+
+def test_order_sensitivity_runs_every_pair_and_finds_which_excess_leaves_first(vessel):
+    """In the funnel vessel the fines percolate towards the outlet, so the fines excess leaves
+    before the coarse excess for every S > 0; S = 0 segregates nothing (no excess, no order)."""
+    seen = []
+    rows = hopper_ads.order_sensitivity(vessel, [0.0, 2e-3], [1e-8, 1e-7], initial_fines=0.2,
+                                        output_every=0.1, progress=seen.append)
+    assert [(r["percolation_length_m"], r["diffusivity_m2_per_s"]) for r in rows] == [
+        (0.0, 1e-8), (0.0, 1e-7), (2e-3, 1e-8), (2e-3, 1e-7)]
+    assert seen == rows
+    for r in rows[:2]:
+        assert r["fines_excess"] < 1e-9 and r["coarse_excess"] < 1e-9
+        assert r["first"] == "none"
+    for r in rows[2:]:
+        assert r["first"] == "fines" and min(r["fines_excess"], r["coarse_excess"]) > 1e-4
+        assert r["fines_excess_mean_m"] < r["coarse_excess_mean_m"]
+        assert abs(r["fines_relative_change"]) < 1e-12
+
+
+def test_order_sensitivity_without_values_is_refused(vessel):
+    with pytest.raises(ParameterError, match="S and D values"):
+        hopper_ads.order_sensitivity(vessel, [], [1e-8], initial_fines=0.2)

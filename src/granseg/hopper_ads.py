@@ -30,7 +30,9 @@ arrivals at the outlet. The *coarse arrival* is the first discharged sample of a
 run whose ``x_i / x_f`` falls to ``1 - coarse_drop`` or below (coarse-enriched material). The
 *surface arrival* is the first sample of a passive run (``S = 0``, same D, same flow) holding
 at least ``tracer_share`` of material that started within ``depth`` of the free surface
-(:func:`surface_layer`). Both use the same sampling of the discharge.
+(:func:`surface_layer`). Both use the same sampling of the discharge. Whether the order of the
+excesses belongs to the model or to one (S, D) pair is measured by :func:`order_sensitivity`,
+one run per pair of a grid.
 
 Late in a discharge the FEM region is cut at the orifice plane (the surface meets the outlet at
 ``r_c``, no material on the axis at ``z = 0``); the export still marks the bottom row of orifice
@@ -50,6 +52,7 @@ axisymmetric hoop term included) under either balance.
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 import numpy as np
@@ -474,6 +477,41 @@ def excess_order(ds: xr.Dataset) -> dict:
         out[f"{name}_excess_mean_m"] = (float(np.sum(mid[sel] * e) / e.sum()) if e.sum() > 0
                                         else float("nan"))
     return out
+
+
+def order_sensitivity(flow, percolation_lengths, diffusivities, *, initial_fines: float,
+                      geometry: str = "axisymmetric", output_every: float = 0.05,
+                      scheme: str | None = None, min_excess: float = 1e-6,
+                      progress=None) -> list[dict]:
+    """:func:`excess_order` of one :func:`run_discharge` per pair of ``percolation_lengths``
+    (m) and scalar ``diffusivities`` (m^2/s), in that nested order: a row per run with ``S``,
+    ``D``, the two excess-weighted means, ``first`` (``fines``, ``coarse``, or ``none`` when
+    the fines or the coarse excess is below ``min_excess`` of the load: a run that does not
+    segregate has no order), the fines balance and the run's wall time.
+    ``progress(row)`` is called after each run."""
+    S_list, D_list = list(percolation_lengths), list(diffusivities)
+    if not S_list or not D_list:
+        raise ParameterError(f"order_sensitivity needs S and D values, got S={S_list!r}, "
+                             f"D={D_list!r}")
+    flow = open_flow(flow)
+    rows = []
+    for S in S_list:
+        for D in D_list:
+            t0 = time.perf_counter()
+            ds = run_discharge(flow, diffusivity=float(D), percolation_length=float(S),
+                               initial_fines=initial_fines, geometry=geometry,
+                               output_every=output_every, scheme=scheme)
+            e = excess_order(ds)
+            mf, mc = e["fines_excess_mean_m"], e["coarse_excess_mean_m"]
+            first = ("none" if min(e["fines_excess"], e["coarse_excess"]) < min_excess
+                     else "fines" if mf < mc else "coarse")
+            rows.append({"percolation_length_m": float(S), "diffusivity_m2_per_s": float(D),
+                         **e, "first": first,
+                         "fines_relative_change": float(ds.attrs["fines_relative_change"]),
+                         "wall_time_s": time.perf_counter() - t0})
+            if progress is not None:
+                progress(rows[-1])
+    return rows
 
 
 def description_measures(flow, result: xr.Dataset, depth: float,

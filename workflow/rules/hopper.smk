@@ -287,6 +287,44 @@ rule hopper_surface_tracer:
         "../scripts/run_hopper_tracer.py"
 
 
+def _order_sensitivity(scene):
+    """Rule params of the (S, D) grid of :func:`granseg.hopper_ads.order_sensitivity`."""
+    o = HSEG["surface_tracer"]["order_sensitivity"]
+    seg = config["scenes"][scene]["segregation"]
+    S = o["percolation_length"] or config["scenes"][CAL_SCENE]["calibration"]["percolation_length"]
+    return {"percolation_length": list(S),
+            "diffusivity": [f * seg["diffusivity"] for f in o["diffusivity_factors"]],
+            "initial_fines": seg["fines_fractions"][0]}
+
+
+rule hopper_order_sensitivity:
+    message:
+        "Which excess leaves {wildcards.scene} first, over a grid of S and D"
+    input:
+        flow=RESULTS + "/{scene}/flow/fields.nc",
+        code=package_code(*HOPPER_CODE_ADS),
+    output:
+        table=RESULTS + "/{scene}/segregation/order_sensitivity.csv",
+        record=RESULTS + "/{scene}/segregation/order_sensitivity.yaml",
+    wildcard_constraints:
+        scene=_alternatives(HOPPERS),
+    params:
+        grid=lambda w: _order_sensitivity(w.scene),
+        geometry=HSEG["geometry"],
+        output_every=HSEG["output_every"],
+        scheme=HSEG["scheme"],
+    log:
+        RESULTS + "/{scene}/logs/hopper_order_sensitivity.log",
+    benchmark:
+        RESULTS + "/{scene}/benchmarks/hopper_order_sensitivity.tsv"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=60,
+    script:
+        "../scripts/run_hopper_order_sensitivity.py"
+
+
 rule plot_figure_10:
     message:
         "Fig. 10: snapshots of the 15 deg hopper; where it segregates, where the coarse goes, "
@@ -297,6 +335,7 @@ rule plot_figure_10:
             "samples.csv", "concentration.nc"),
         tracer=RESULTS + "/hopper15/segregation/surface_tracer/concentration.nc",
         refined=lambda w: _refined_prediction(),
+        order=RESULTS + "/hopper15/segregation/order_sensitivity.csv",
         code=package_code("hopper_ads.py", "plotting/hopper.py"),
     output:
         png=report(RESULTS + "/figures/fig10.png", caption="../report/fig10.rst", category="Hopper"),

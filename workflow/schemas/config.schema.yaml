@@ -114,7 +114,7 @@ properties:
           tracer run (S = 0, same D and flow) marking the material that starts in it; the
           thresholds of the arrivals at the outlet; a refined-grid repeat of the measures.
         additionalProperties: false
-        required: [depth, tracer_share, coarse_drop, grid_refine]
+        required: [depth, tracer_share, coarse_drop, grid_refine, order_sensitivity]
         properties:
           depth: {type: number, exclusiveMinimum: 0,
                   description: "Tracer layer thickness below the initial free surface, m."}
@@ -124,6 +124,24 @@ properties:
                         description: "Coarse arrival: first sample with x_i/x_f <= 1 - this, 1."}
           grid_refine: {type: integer, minimum: 1,
                         description: "Fig. 10 measures repeated on the ADS grid refined this many times, 1; 1 = no check."}
+          order_sensitivity:
+            type: object
+            description: >-
+              Fig. 10 "when" over a grid: the excess order (which excess leaves first) of one
+              run per pair of S and D (granseg.hopper_ads.order_sensitivity).
+            additionalProperties: false
+            required: [percolation_length, diffusivity_factors]
+            properties:
+              percolation_length:
+                type: ["array", "null"]
+                minItems: 1
+                items: {type: number, minimum: 0}
+                description: "S values, m; null = the calibration sweep list."
+              diffusivity_factors:
+                type: array
+                minItems: 1
+                items: {type: number, exclusiveMinimum: 0}
+                description: "Multiples of the hopper's configured scalar D, 1."
   figures:
     type: object
     description: Figure output settings.

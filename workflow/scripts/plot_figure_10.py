@@ -2,8 +2,10 @@
 parts of the paper's description measured: where percolation segregates (share within the
 surface layer), where the coarse material goes (surface composition on the centre line against
 the wall), and when it leaves (the discharged samples, the excess-weighted mean discharge
-position of the coarse and fines excess, and the surface-tracer arrival)."""
+position of the coarse and fines excess, the surface-tracer arrival, and which excess leaves
+first over the grid of S and D of rule hopper_order_sensitivity)."""
 
+import csv
 import json
 
 import xarray as xr
@@ -44,6 +46,19 @@ if p.grid_refine > 1:  # the same measures on the refined-grid run of the same p
         hopper_ads.refine_flow(hopper_ads.open_flow(sm.input.flow), p.grid_refine), fine,
         p.depth)
     measures["grid_check"] = {"refine": p.grid_refine, **grid}
+with open(sm.input.order, newline="") as fh:
+    order = list(csv.DictReader(fh))
+firsts = [r["first"] for r in order]
+measures["order_sensitivity"] = {
+    "runs": len(order),
+    "fines_first": firsts.count("fines"), "coarse_first": firsts.count("coarse"),
+    "percolation_length_m": sorted({float(r["percolation_length_m"]) for r in order}),
+    "diffusivity_m2_per_s": sorted({float(r["diffusivity_m2_per_s"]) for r in order}),
+    "fines_excess_mean_m_range": [min(float(r["fines_excess_mean_m"]) for r in order),
+                                  max(float(r["fines_excess_mean_m"]) for r in order)],
+    "coarse_excess_mean_m_range": [min(float(r["coarse_excess_mean_m"]) for r in order),
+                                   max(float(r["coarse_excess_mean_m"]) for r in order)]}
+osens = measures["order_sensitivity"]
 
 
 def _m(v):
@@ -68,7 +83,13 @@ note = (f"where: {measures['variance_production_share']:.0%} of the variance pro
         f"excess-weighted mean M/M_total over the whole discharge: coarse excess "
         f"{_m(measures['coarse_excess_mean_m'])}, fines excess "
         f"{_m(measures['fines_excess_mean_m'])}; surface material (S = 0, white contour) "
-        f"first at {_m(measures['surface_tracer_arrival_m'])}"
+        f"first at {_m(measures['surface_tracer_arrival_m'])}\n"
+        f"over S = {', '.join(f'{v * 1e3:g}' for v in osens['percolation_length_m'])} mm and "
+        f"D = {', '.join(f'{v * 1e6:.3g}' for v in osens['diffusivity_m2_per_s'])} mm2/s: the "
+        f"fines excess leaves first in {osens['fines_first']} of {osens['runs']} runs, the "
+        f"coarse excess in {osens['coarse_first']} (means: fines "
+        f"{' to '.join(_m(v) for v in osens['fines_excess_mean_m_range'])}, coarse "
+        f"{' to '.join(_m(v) for v in osens['coarse_excess_mean_m_range'])})"
         + ("" if grid is None else
            f"\non the {p.grid_refine}x finer ADS grid: variance production share "
            f"{grid['variance_production_share']:.0%}, surface c_s centre / wall "
