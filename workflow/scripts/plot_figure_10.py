@@ -49,15 +49,21 @@ if p.grid_refine > 1:  # the same measures on the refined-grid run of the same p
 with open(sm.input.order, newline="") as fh:
     order = list(csv.DictReader(fh))
 firsts = [r["first"] for r in order]
+
+
+def _range(key):
+    """[min, max] of a column over the runs with a value (NaN, NaN if none has one)."""
+    v = [float(r[key]) for r in order if float(r[key]) == float(r[key])]
+    return [min(v), max(v)] if v else [float("nan")] * 2
+
+
 measures["order_sensitivity"] = {
     "runs": len(order),
     "fines_first": firsts.count("fines"), "coarse_first": firsts.count("coarse"),
     "percolation_length_m": sorted({float(r["percolation_length_m"]) for r in order}),
     "diffusivity_m2_per_s": sorted({float(r["diffusivity_m2_per_s"]) for r in order}),
-    "fines_excess_mean_m_range": [min(float(r["fines_excess_mean_m"]) for r in order),
-                                  max(float(r["fines_excess_mean_m"]) for r in order)],
-    "coarse_excess_mean_m_range": [min(float(r["coarse_excess_mean_m"]) for r in order),
-                                   max(float(r["coarse_excess_mean_m"]) for r in order)]}
+    "fines_excess_mean_m_range": _range("fines_excess_mean_m"),
+    "coarse_excess_mean_m_range": _range("coarse_excess_mean_m")}
 osens = measures["order_sensitivity"]
 
 
