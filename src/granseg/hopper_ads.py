@@ -59,6 +59,7 @@ import numpy as np
 import xarray as xr
 
 from . import ads, io
+from .ads.stepping import at_time
 from .errors import ContractError, ParameterError
 
 #: Columns of a discharge curve CSV.
@@ -380,14 +381,11 @@ def surface_layer(flow, depth: float, threshold: float = 0.5) -> np.ndarray:
 
 
 def _flow_at(flow: xr.Dataset, name: str, t: float) -> np.ndarray:
-    """A flow variable at time ``t``, linear between samples (as :func:`granseg.ads.solve`)."""
+    """A flow variable at time ``t``, linear between samples (the solver's interpolation)."""
     v = flow[name].values
     if "time" not in flow.dims:
         return v
-    tf = flow.time.values
-    j = int(np.clip(np.searchsorted(tf, t) - 1, 0, tf.size - 2))
-    a = float(np.clip((t - tf[j]) / (tf[j + 1] - tf[j]), 0.0, 1.0))
-    return (1 - a) * v[j] + a * v[j + 1]
+    return at_time(v, flow.time.values, t)
 
 
 def surface_segregation(flow, result: xr.Dataset, depth: float) -> dict:

@@ -60,19 +60,29 @@ class Problem:
 
     def weights(self, t: float) -> tuple[int, int, float]:
         """Samples ``k0, k1`` and weight ``a`` of ``k1`` for time ``t`` (clamped)."""
-        ts = self.times
-        if ts.size == 1 or t <= ts[0]:
-            return 0, 0, 0.0
-        if t >= ts[-1]:
-            return ts.size - 1, ts.size - 1, 0.0
-        k = int(np.searchsorted(ts, t, side="right") - 1)
-        return k, k + 1, float((t - ts[k]) / (ts[k + 1] - ts[k]))
+        return time_weights(self.times, t)
 
     def at(self, arr: np.ndarray, t: float) -> np.ndarray:
-        k0, k1, a = self.weights(t)
-        if a == 0.0:
-            return arr[k0]
-        return (1.0 - a) * arr[k0] + a * arr[k1]
+        return at_time(arr, self.times, t)
+
+
+def time_weights(ts: np.ndarray, t: float) -> tuple[int, int, float]:
+    """Samples ``k0, k1`` of the sample times ``ts`` around ``t`` and the weight ``a`` of
+    ``k1`` (linear in time, clamped to the first and last sample)."""
+    if ts.size == 1 or t <= ts[0]:
+        return 0, 0, 0.0
+    if t >= ts[-1]:
+        return ts.size - 1, ts.size - 1, 0.0
+    k = int(np.searchsorted(ts, t, side="right") - 1)
+    return k, k + 1, float((t - ts[k]) / (ts[k + 1] - ts[k]))
+
+
+def at_time(arr: np.ndarray, ts: np.ndarray, t: float) -> np.ndarray:
+    """``arr`` (samples along its first axis, at times ``ts``) linearly interpolated at ``t``."""
+    k0, k1, a = time_weights(ts, t)
+    if a == 0.0:
+        return arr[k0]
+    return (1.0 - a) * arr[k0] + a * arr[k1]
 
 
 def _cell_sum(grid: Grid, fx: np.ndarray, fy: np.ndarray) -> np.ndarray:
