@@ -9,6 +9,7 @@
 # key by key (lists are replaced whole), so an override needs only the keys it changes.
 
 results_dir: results             # every output goes under this directory
+verbose: false                   # true: libraries' INFO messages in the job logs too
 
 scenes:
   # ------------------------------------------------------------------------------------------

@@ -10,6 +10,7 @@ from granseg.fem import drum as fd
 from granseg.fem.forms import PlanarFlow, circle_wall, vector_dofs
 from granseg.fem.mesh import annulus
 from granseg.fem.rheology import DruckerPrager, Newtonian
+from granseg.progress import Progress
 
 PI = np.pi
 
@@ -120,7 +121,13 @@ def test_drum_coarse_run_and_export(tmp_path):
     """A coarse drum run reaches a steady surface (kinematic residual below its tolerance),
     keeps the area, gives a flowing layer, and its export passes the contract reader."""
     p = fd.DrumParameters(size_surface=0.008, kinematic_tol=0.03, cfl=0.5)
-    sol = fd.solve_drum(p)
+    lines = []
+    sol = fd.solve_drum(p, progress=Progress(lines.append, every=0.0))
+    # progress: continuation, then surface steps by the kinematic residual, ending at 100 %
+    done = [float(ln.split(" % done")[0].split()[-1]) for ln in lines]
+    assert done == sorted(done) and done[-1] == 100.0
+    assert any("continuation lambda" in ln for ln in lines)
+    assert sum("surface step" in ln for ln in lines) == sol.history["surface_steps"] + 1
     s = fd.write_outputs(sol, tmp_path / "fields.nc", tmp_path / "flow.vtu",
                          tmp_path / "summary.json", grid_spacing=2.5e-3)
     assert s["kinematic_residual"] < 0.03

@@ -9,6 +9,7 @@ from granseg.errors import ConvergenceError, ParameterError
 from granseg.fem import hopper
 from granseg.fem.hopper_mesh import HopperGeometry, axisym_volume, hopper_mesh
 from granseg.io import load_flow
+from granseg.progress import Progress
 
 
 @pytest.mark.parametrize("angle, height, d0", [(55.0, 0.105, 0.025), (15.0, 0.21, 0.02)])
@@ -70,10 +71,26 @@ def test_jenike_bound_classifies_the_two_hoppers():
 def small_run(tmp_path_factory):
     cfg = hopper.scene_config("hopper55", mesh_size=0.012, max_stages=2, grid_dx=0.004,
                               step_height=0.01)
-    res = hopper.run_discharge(cfg)
+    lines = []
+    res = hopper.run_discharge(cfg, progress=Progress(lines.append, every=0.0))
+    res.progress_lines = lines
     out = tmp_path_factory.mktemp("hopper55") / "flow" / "fields.nc"
     summ = hopper.write_outputs(res, out, "hopper55")
     return cfg, res, out, summ
+
+
+def test_discharge_reports_its_stages_as_progress(small_run):
+    """A line per stage (``every=0``) with the share of the load discharged towards the stop,
+    rising, and 100 % at the stage that ends the run."""
+    cfg, res, _, _ = small_run
+    lines = res.progress_lines
+    assert len(lines) == len(res.times)
+    done = [float(ln.split(" % done")[0].split()[-1]) for ln in lines]
+    m0 = res.vessel_mass[0]
+    expected = [100 * (1 - m / m0) / (1 - cfg.stop_mass_fraction) for m in res.vessel_mass]
+    assert done[:-1] == pytest.approx(expected[:-1], abs=0.051)
+    assert done[-1] == 100.0 and done == sorted(done)
+    assert "stage 2:" in lines[-1] and "ETA" in lines[-1]
 
 
 def test_export_passes_contract(small_run):

@@ -7,6 +7,7 @@ from test_hopper_ads_solver import funnel_vessel
 
 from granseg import hopper_ads
 from granseg.errors import ContractError, ParameterError
+from granseg.progress import Progress
 
 
 @pytest.fixture(scope="module")
@@ -145,10 +146,14 @@ def test_order_sensitivity_runs_every_pair_and_finds_which_excess_leaves_first(v
     before the coarse excess for every S > 0; S = 0 segregates nothing (no excess, no order)."""
     seen = []
     rows = hopper_ads.order_sensitivity(vessel, [0.0, 2e-3], [1e-8, 1e-7], initial_fines=0.2,
-                                        output_every=0.1, progress=seen.append)
+                                        output_every=0.1, progress=Progress(seen.append))
     assert [(r["percolation_length_m"], r["diffusivity_m2_per_s"]) for r in rows] == [
         (0.0, 1e-8), (0.0, 1e-7), (2e-3, 1e-8), (2e-3, 1e-7)]
-    assert seen == rows
+    # each run reports its end as its quarter of the grid, with its result
+    ends = [ln for ln in seen if "excess first" in ln]
+    assert [ln.split(" % done")[0] for ln in ends] == [
+        "progress:  25.0", "progress:  50.0", "progress:  75.0", "progress: 100.0"]
+    assert "run 4 of 4, S = 0.002 m, D = 1e-07 m2/s: fines excess first" in ends[-1]
     for r in rows[:2]:
         assert r["fines_excess"] < 1e-9 and r["coarse_excess"] < 1e-9
         assert r["first"] == "none"

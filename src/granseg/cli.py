@@ -102,6 +102,41 @@ def _ads_run(args) -> int:
     return 0
 
 
+def _logs_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("results", nargs="?", default="results",
+                   help="results directory of a run (default: results)")
+    p.add_argument("--max-lines", type=int, default=2000, help="longest log allowed")
+    p.add_argument("--long-job", type=float, default=60.0, metavar="SECONDS",
+                   help="jobs longer than this must report progress (default 60 s)")
+    p.add_argument("--max-step", type=float, default=0.10,
+                   help="largest step of reported progress of a long job (default 0.10)")
+
+
+@command("logs", "check a run's job logs: length, and progress of every long job")(
+    _logs_arguments
+)
+def _logs(args) -> int:
+    from pathlib import Path
+
+    from .progress import check_logs, duration
+
+    if not Path(args.results).is_dir():
+        raise GransegError(f"results directory {args.results!r} does not exist")
+    rows = check_logs(args.results, max_lines=args.max_lines, long_job_s=args.long_job,
+                      max_step=args.max_step)
+    if not rows:
+        raise GransegError(f"no job logs under {args.results!r}")
+    print(f"{'wall':>10} {'lines':>6} {'progress':>8} {'step':>5}  log")
+    for r in rows:
+        step = f"{100 * r['largest_step']:.0f} %" if r["progress_lines"] else "-"
+        print(f"{duration(r['wall_time_s']):>10} {r['lines']:>6} {r['progress_lines']:>8} "
+              f"{step:>5}  {r['log']}" + (f"  <- {r['problem']}" if r["problem"] else ""))
+    bad = [r for r in rows if r["problem"]]
+    print(f"{len(rows)} logs, longest {max(r['lines'] for r in rows)} lines; "
+          f"{len(bad)} with a problem")
+    return 1 if bad else 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
 

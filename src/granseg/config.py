@@ -234,12 +234,18 @@ def write_run_record(path: str | Path, *, params: dict, inputs=(), outputs=()) -
     return io.write_text(yaml.safe_dump(record, sort_keys=False), path)
 
 
-def log_to(path: str | Path, level: int = logging.INFO) -> logging.Logger:
-    """Route Python logging (and warnings) of a workflow script to its ``log:`` file."""
+def log_to(path: str | Path, verbose: bool = False) -> logging.Logger:
+    """Route Python logging (and warnings) of a workflow script to its ``log:`` file.
+
+    granseg's own loggers log at INFO; those of the libraries it calls (scikit-fem announces
+    every basis and assembly at INFO) only at WARNING unless ``verbose`` (config key
+    ``verbose``), so a job's log holds its progress lines and what went wrong.
+    """
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     logging.basicConfig(
-        filename=str(path), filemode="w", level=level, force=True,
-        format="%(asctime)s %(levelname)s %(name)s: %(message)s",
+        filename=str(path), filemode="w", level=logging.INFO if verbose else logging.WARNING,
+        force=True, format="%(asctime)s %(levelname)s %(name)s: %(message)s",
     )
+    logging.getLogger("granseg").setLevel(logging.INFO)
     logging.captureWarnings(True)
     return logging.getLogger("granseg.workflow")

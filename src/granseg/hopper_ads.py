@@ -486,29 +486,32 @@ def order_sensitivity(flow, percolation_lengths, diffusivities, *, initial_fines
     ``D``, the two excess-weighted means, ``first`` (``fines``, ``coarse``, or ``none`` when
     the fines or the coarse excess is below ``min_excess`` of the load: a run that does not
     segregate has no order), the fines balance and the run's wall time.
-    ``progress(row)`` is called after each run."""
+    ``progress`` (a :class:`granseg.progress.Progress`) hears each run's part of the grid and
+    its result."""
     S_list, D_list = list(percolation_lengths), list(diffusivities)
     if not S_list or not D_list:
         raise ParameterError(f"order_sensitivity needs S and D values, got S={S_list!r}, "
                              f"D={D_list!r}")
     flow = open_flow(flow)
     rows = []
-    for S in S_list:
-        for D in D_list:
-            t0 = time.perf_counter()
-            ds = run_discharge(flow, diffusivity=float(D), percolation_length=float(S),
-                               initial_fines=initial_fines, geometry=geometry,
-                               output_every=output_every, scheme=scheme)
-            e = excess_order(ds)
-            mf, mc = e["fines_excess_mean_m"], e["coarse_excess_mean_m"]
-            first = ("none" if min(e["fines_excess"], e["coarse_excess"]) < min_excess
-                     else "fines" if mf < mc else "coarse")
-            rows.append({"percolation_length_m": float(S), "diffusivity_m2_per_s": float(D),
-                         **e, "first": first,
-                         "fines_relative_change": float(ds.attrs["fines_relative_change"]),
-                         "wall_time_s": time.perf_counter() - t0})
-            if progress is not None:
-                progress(rows[-1])
+    pairs = [(S, D) for S in S_list for D in D_list]
+    for k, (S, D) in enumerate(pairs):
+        t0 = time.perf_counter()
+        part = None if progress is None else progress.part(
+            k, len(pairs), f"run {k + 1} of {len(pairs)}, S = {S:.3g} m, D = {D:.3g} m2/s")
+        ds = run_discharge(flow, diffusivity=float(D), percolation_length=float(S),
+                           initial_fines=initial_fines, geometry=geometry,
+                           output_every=output_every, scheme=scheme, progress=part)
+        e = excess_order(ds)
+        mf, mc = e["fines_excess_mean_m"], e["coarse_excess_mean_m"]
+        first = ("none" if min(e["fines_excess"], e["coarse_excess"]) < min_excess
+                 else "fines" if mf < mc else "coarse")
+        rows.append({"percolation_length_m": float(S), "diffusivity_m2_per_s": float(D),
+                     **e, "first": first,
+                     "fines_relative_change": float(ds.attrs["fines_relative_change"]),
+                     "wall_time_s": time.perf_counter() - t0})
+        if part is not None:
+            part.done(f"{first} excess first: mean M/M_total fines {mf:.3f}, coarse {mc:.3f}")
     return rows
 
 

@@ -14,6 +14,12 @@ properties:
     description: >-
       Directory (relative to the workflow) under which every output is written, by scene, with
       figures/, tables/, verification/ and logs/ beside the scenes.
+  verbose:
+    type: boolean
+    default: false
+    description: >-
+      Log the libraries' INFO messages too (scikit-fem's assembly notes, matplotlib) in each
+      job's log; off, a log holds granseg's progress lines and every warning. Changes no result.
   scenes:
     type: object
     description: The simulated systems, by name.

@@ -6,7 +6,7 @@ import json
 from granseg import config, hopper_ads, io
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
-log = config.log_to(sm.log[0])
+log = config.log_to(sm.log[0], verbose=sm.config.get("verbose", False))
 p = sm.params
 reference = list(sm.input.reference)[0]
 rm, rx, header = hopper_ads.read_curve_csv(reference)

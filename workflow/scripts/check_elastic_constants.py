@@ -6,7 +6,7 @@ from granseg import config
 from granseg.fem import elastic
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
-log = config.log_to(sm.log[0])
+log = config.log_to(sm.log[0], verbose=sm.config.get("verbose", False))
 p = dict(sm.params)
 log.info("checking %s with material %s and settings %s", sm.input.native, p["material"],
          p["settings"])

@@ -5,7 +5,7 @@ from granseg import config
 from granseg.fem import drum
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
-log = config.log_to(sm.log[0])
+log = config.log_to(sm.log[0], verbose=sm.config.get("verbose", False))
 p = dict(sm.params)
 drum.export_fields(sm.input.native, sm.input.summary, sm.output.flow,
                    grid_spacing=p["grid_spacing"])

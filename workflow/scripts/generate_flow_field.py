@@ -4,7 +4,7 @@ from granseg import config, io
 from granseg.flows import analytic
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
-log = config.log_to(sm.log[0])
+log = config.log_to(sm.log[0], verbose=sm.config.get("verbose", False))
 p = dict(sm.params)
 ds = analytic.lens_drum(
     radius=p["radius"], delta0=p["delta0"], omega=p["omega"], nx=p["nx"], ny=p["ny"]

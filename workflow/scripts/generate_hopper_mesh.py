@@ -4,7 +4,7 @@ from granseg import config
 from granseg.fem import hopper
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
-log = config.log_to(sm.log[0])
+log = config.log_to(sm.log[0], verbose=sm.config.get("verbose", False))
 cfg = hopper.HopperConfig(**sm.params.hopper)
 hopper.write_mesh(cfg, sm.output.mesh)
 log.info("initial hopper mesh %s (size %g m)", sm.output.mesh, cfg.mesh_size)

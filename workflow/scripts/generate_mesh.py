@@ -6,7 +6,7 @@ from granseg import config, io
 from granseg.fem import drum
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
-log = config.log_to(sm.log[0])
+log = config.log_to(sm.log[0], verbose=sm.config.get("verbose", False))
 p = dict(sm.params)
 params = drum.params_from_config(p["scene"], **p["overrides"])
 info = drum.write_initial_mesh(params, sm.output.mesh)

@@ -4,7 +4,7 @@ from granseg import config
 from granseg.plotting import save_figure, verification
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
-log = config.log_to(sm.log[0])
+log = config.log_to(sm.log[0], verbose=sm.config.get("verbose", False))
 rows = verification.read_table(sm.input.table)
 fig = verification.figure_verification(rows)
 save_figure(fig, sm.output.png, sm.output.pdf, dpi=sm.params.dpi)

@@ -6,7 +6,7 @@ from granseg import config
 from granseg.plotting import fem, save_figure
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
-log = config.log_to(sm.log[0])
+log = config.log_to(sm.log[0], verbose=sm.config.get("verbose", False))
 studies = []
 for path in sm.input.studies:
     with open(path) as f:

@@ -4,7 +4,7 @@ from granseg import config
 from granseg.plotting import fem
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
-log = config.log_to(sm.log[0])
+log = config.log_to(sm.log[0], verbose=sm.config.get("verbose", False))
 if sm.params.kind == "table1":
     rows = fem.table_01_rows(fem.read_table(sm.input.table))
     fig = fem.table_figure(rows, fem.TABLE_01_COLUMNS, sm.params.title)

@@ -4,7 +4,7 @@ from granseg import config
 from granseg.plotting import fem
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
-log = config.log_to(sm.log[0])
+log = config.log_to(sm.log[0], verbose=sm.config.get("verbose", False))
 data = fem.read_surface_velocity(sm.input.profile)
 fig = fem.figure_04(data, eta_min=sm.params.eta_min)
 for path in (sm.output.png, sm.output.pdf):

@@ -4,7 +4,7 @@ from granseg import config
 from granseg.plotting import drum, profiles, save_figure
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
-log = config.log_to(sm.log[0])
+log = config.log_to(sm.log[0], verbose=sm.config.get("verbose", False))
 ds = profiles.open_concentration(sm.input.concentration[0])
 reference = profiles.read_reference(sm.input.reference[0]) if sm.input.reference else None
 fig = drum.figure_06(ds, sm.params.radius, reference)

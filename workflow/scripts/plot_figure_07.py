@@ -4,7 +4,7 @@ from granseg import config
 from granseg.plotting import drum, profiles, save_figure
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
-log = config.log_to(sm.log[0])
+log = config.log_to(sm.log[0], verbose=sm.config.get("verbose", False))
 p = sm.params
 sweep_D = [(v, profiles.open_concentration(f)) for v, f in zip(p.D, sm.input.sweep_D, strict=True)]
 sweep_S = [(v, profiles.open_concentration(f)) for v, f in zip(p.S, sm.input.sweep_S, strict=True)]

@@ -14,7 +14,7 @@ from granseg import config, hopper_ads, io
 from granseg.plotting import hopper, save_figure
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
-log = config.log_to(sm.log[0])
+log = config.log_to(sm.log[0], verbose=sm.config.get("verbose", False))
 p = sm.params
 with xr.open_dataset(sm.input.concentration) as ds:
     ds = ds.load()

@@ -6,7 +6,7 @@ from granseg import config, hopper_ads
 from granseg.plotting import hopper, save_figure
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
-log = config.log_to(sm.log[0])
+log = config.log_to(sm.log[0], verbose=sm.config.get("verbose", False))
 spec = sm.params.spec
 cal = json.loads(open(sm.input.calibration).read())
 curves = []

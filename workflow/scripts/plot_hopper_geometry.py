@@ -4,7 +4,7 @@ from granseg import config, hopper_ads, io
 from granseg.plotting import hopper, save_figure
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
-log = config.log_to(sm.log[0])
+log = config.log_to(sm.log[0], verbose=sm.config.get("verbose", False))
 files = iter(sm.input.samples)
 pairs = []
 for scene in sm.params.runs:

@@ -4,7 +4,7 @@ from granseg import config
 from granseg.plotting import save_figure, studies
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
-log = config.log_to(sm.log[0])
+log = config.log_to(sm.log[0], verbose=sm.config.get("verbose", False))
 rows = studies.read_rows(sm.input.table)
 save_figure(studies.figure_stability_map(rows), sm.output.png, sm.output.pdf,
             dpi=sm.params.dpi)

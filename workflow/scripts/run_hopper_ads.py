@@ -4,9 +4,10 @@ concentration file, discharged samples x_i/x_f vs M/M_total and, for the twin, t
 import json
 
 from granseg import config, hopper_ads, io, metadata
+from granseg.progress import Progress
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
-log = config.log_to(sm.log[0])
+log = config.log_to(sm.log[0], verbose=sm.config.get("verbose", False))
 p = dict(sm.params)
 run = dict(p["run"])
 if run["S"] == "calibrated":
@@ -32,7 +33,7 @@ log.info("D: %s, S = %.4g m, c0 = %g, %s", how if d["model"] == "shear_field" el
 ds = hopper_ads.run_discharge(
     flow, diffusivity=D, percolation_length=run["S"], initial_fines=run["c0"],
     geometry=run["geometry"], output_every=p["output_every"], scheme=p["scheme"],
-    progress=lambda i: log.info("t = %.4g of %.4g s, %d steps", i["t"], i["t_end"], i["steps"]),
+    progress=Progress(log.info),
 )
 ds.attrs["diffusivity_source"] = how
 D = ds.attrs["diffusivity_m2_per_s"]  # a field's volume-weighted mean, for headers and records

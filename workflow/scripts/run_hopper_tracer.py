@@ -3,9 +3,10 @@ material that starts within a given depth of the free surface, and its share in 
 sample (Fig. 10 arrival measure)."""
 
 from granseg import config, hopper_ads, io, metadata
+from granseg.progress import Progress
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
-log = config.log_to(sm.log[0])
+log = config.log_to(sm.log[0], verbose=sm.config.get("verbose", False))
 p = dict(sm.params)
 flow = hopper_ads.open_flow(sm.input.flow)
 d = p["diffusivity"]
@@ -21,7 +22,7 @@ log.info("D = %.4g m2/s (%s), S = 0, tracer layer %.4g m deep, %d cells", D, how
 ds = hopper_ads.run_discharge(
     flow, diffusivity=D, percolation_length=0.0, initial_fines=tracer,
     geometry=p["geometry"], output_every=p["output_every"], scheme=p["scheme"],
-    progress=lambda i: log.info("t = %.4g of %.4g s, %d steps", i["t"], i["t_end"], i["steps"]),
+    progress=Progress(log.info),
 )
 ds.attrs["diffusivity_source"] = how
 ds.attrs["tracer"] = f"material within {p['depth']:g} m of the initial free surface (S = 0)"

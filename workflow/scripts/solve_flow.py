@@ -5,13 +5,14 @@ import json
 
 from granseg import config
 from granseg.fem import drum
+from granseg.progress import Progress
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
-log = config.log_to(sm.log[0])
+log = config.log_to(sm.log[0], verbose=sm.config.get("verbose", False))
 p = dict(sm.params)
 params = drum.params_from_config(p["scene"], **p["overrides"])
 log.info("solving %s with %s", sm.wildcards.scene, params)
-sol = drum.solve_drum(params)
+sol = drum.solve_drum(params, progress=Progress(log.info))
 summary = drum.write_outputs(sol, native_path=sm.output.native, summary_path=sm.output.summary)
 drum.write_figure4(sol, sm.output.profile, delta0_reference=p["delta0_reference"])
 config.write_run_record(sm.output.record, params=p, inputs=[sm.input.mesh],

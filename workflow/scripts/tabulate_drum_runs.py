@@ -4,7 +4,7 @@ from granseg import config, io
 from granseg.plotting import profiles
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
-log = config.log_to(sm.log[0])
+log = config.log_to(sm.log[0], verbose=sm.config.get("verbose", False))
 rows = []
 for (label, run), path in zip(sm.params.runs.items(), sm.input.concentration, strict=True):
     summary = profiles.run_summary(profiles.open_concentration(path), sm.params.radius)

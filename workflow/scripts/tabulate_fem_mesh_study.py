@@ -4,12 +4,14 @@ next finer level, wall time per level)."""
 from granseg import config, io
 from granseg.fem import drum
 from granseg.plotting.fem import TABLE_01_FIELDS
+from granseg.progress import Progress
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
-log = config.log_to(sm.log[0])
+log = config.log_to(sm.log[0], verbose=sm.config.get("verbose", False))
 p = dict(sm.params)
 params = drum.params_from_config(p["scene"], **p["overrides"])
-study = drum.mesh_study(params, p["mesh_levels"], n_points=p["points"])
+study = drum.mesh_study(params, p["mesh_levels"], n_points=p["points"],
+                        progress=Progress(log.info))
 rows = []
 for r in study["levels"]:
     d = r["difference_to_finer"]

@@ -6,7 +6,7 @@ from granseg.fem import hopper
 from granseg.plotting.fem import TABLE_01_FIELDS
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
-log = config.log_to(sm.log[0])
+log = config.log_to(sm.log[0], verbose=sm.config.get("verbose", False))
 cfg = hopper.HopperConfig(**sm.params.hopper)
 study = hopper.mesh_study(cfg, sizes=tuple(sorted(sm.params.mesh_levels, reverse=True)))
 rows = []

@@ -16,7 +16,6 @@ material cells before transport (see :mod:`granseg.ads.grid`); the schemes are i
 
 from __future__ import annotations
 
-import sys
 import tempfile
 import time as _time
 from dataclasses import replace
@@ -27,6 +26,7 @@ import xarray as xr
 
 from .. import io, metadata
 from ..errors import ContractError, ParameterError, StabilityError
+from ..progress import Progress
 from . import kernels
 from . import schemes as _schemes
 from .grid import SHEAR_DEFINITIONS, Grid, Projector
@@ -303,37 +303,42 @@ def _volume_change(problem: Problem, flow: io.FlowField, phi: np.ndarray) -> flo
 
 
 class _Progress:
-    """Throttled progress reports: simulated time, steps, ETA (to stderr or a callable)."""
+    """Progress of a run to ``t_end``: to a :class:`granseg.progress.Progress` (fraction
+    ``t / t_end``), to standard error (``True``, a line every 2 s) or, for any other callable, a
+    dict with ``t``, ``t_end``, ``steps``, ``elapsed_s`` and ``eta_s`` (checked every 2 s)."""
 
     def __init__(self, progress, t_end, interval=2.0):
-        self.fn = progress if callable(progress) else (self._print if progress else None)
+        if progress is True:
+            progress = Progress(every=0.0, interval=interval, label="ads")
+        self.fn = progress if callable(progress) else None
         self.t_end, self.interval = t_end, interval
         self.start = self.last = _time.perf_counter()
 
-    @staticmethod
-    def _print(info):
-        if "rate" in info:
-            print(f"ads: implicit steady iteration {info['steps']}, max|dc/dt| = "
-                  f"{info['rate']:.3g} 1/s", file=sys.stderr, flush=True)
-            return
-        eta = info["eta_s"]
-        eta = f"{eta:.0f} s" if np.isfinite(eta) else "?"
-        print(
-            f"ads: t = {info['t']:.5g} / {info['t_end']:.5g} s, {info['steps']} steps, "
-            f"{info['elapsed_s']:.0f} s elapsed, ETA to t_end {eta}",
-            file=sys.stderr, flush=True,
-        )
-
-    def __call__(self, t, steps, force=False):
+    def __call__(self, t, steps, force=False, steady=False):
         if self.fn is None:
             return
         now = _time.perf_counter()
         if not force and now - self.last < self.interval:
             return
         self.last = now
+        if isinstance(self.fn, Progress):
+            f = 1.0 if steady or self.t_end <= 0 else t / self.t_end
+            self.fn(f, f"t = {t:.5g} of {self.t_end:.5g} s, {steps} steps"
+                    + (", steady" if steady else ""), force=force)
+            return
         el = now - self.start
         eta = el * (self.t_end - t) / t if t > 0 else float("inf")
         self.fn({"t": t, "t_end": self.t_end, "steps": steps, "elapsed_s": el, "eta_s": eta})
+
+    def steady(self, iteration, rate):
+        """An iteration of the implicit steady solve (its total is not known in advance)."""
+        if isinstance(self.fn, Progress):
+            self.fn(0.0, f"implicit steady iteration {iteration}, max|dc/dt| = {rate:.3g} 1/s",
+                    force=True)
+        elif self.fn is not None:
+            self.fn({"t": float("nan"), "t_end": self.t_end, "steps": iteration,
+                     "elapsed_s": _time.perf_counter() - self.start, "eta_s": float("nan"),
+                     "rate": rate})
 
 
 def solve(
@@ -378,9 +383,10 @@ def solve(
     steady_tol : float, optional
         Stop once ``max |c^{n+1} - c^n| / dt`` over material cells (the max norm of ``dc/dt``,
         1/s) falls to ``steady_tol``; the state then is the last output, at the time reached.
-    progress : bool or callable, optional
-        ``True``: throttled progress lines on stderr; a callable receives a dict with ``t``,
-        ``t_end``, ``steps``, ``elapsed_s``, ``eta_s``.
+    progress : bool, granseg.progress.Progress or callable, optional
+        ``True``: a progress line on stderr every 2 s; a :class:`~granseg.progress.Progress`
+        receives the fraction ``t / t_end``; another callable a dict with ``t``, ``t_end``,
+        ``steps``, ``elapsed_s``, ``eta_s`` every 2 s.
     material_threshold : float
         Cells with ``material_fraction >= material_threshold`` are material cells.
     steady_solver : {"explicit", "implicit"}
@@ -470,10 +476,7 @@ def solve(
             )
         from .steady import pseudo_transient
 
-        implicit = pseudo_transient(stepper, c, tol=tol, progress=(
-            None if report.fn is None else lambda it, r: report.fn(
-                {"t": float("nan"), "t_end": t_end, "steps": it, "elapsed_s": 0.0,
-                 "eta_s": float("nan"), "rate": r})))
+        implicit = pseudo_transient(stepper, c, tol=tol, progress=report.steady)
         t, steps, steady_time = t_end, implicit["iterations"], "not resolved (implicit solve)"
         record(t_end)
     # steps never straddle flow sample times (the volume-change fields are per interval)
@@ -488,7 +491,7 @@ def solve(
             record(t)
         report(t, steps)
     if steady_solver == "explicit":
-        report(t, steps, force=True)
+        report(t, steps, force=True, steady=steady_time is not None)
     if variable:
         q_end = float(np.sum(stepper.q)) + stepper.discharged_q
         l_end = float(np.sum(stepper.m - stepper.q)) + stepper.discharged_m - stepper.discharged_q

@@ -33,6 +33,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..flows import analytic
+from ..progress import members, report
 from . import schemes as _schemes
 from .solver import solve
 
@@ -373,30 +374,37 @@ COLUMNS = ("scheme", "case", "grid", "error", "observed_order", "mass_error", "w
            "min_c", "max_c", "note")
 
 
-def run_cases(quick: bool = False) -> list[dict]:
+def run_cases(quick: bool = False, progress=None) -> list[dict]:
     """All verification cases for every scheme in ``SCHEMES``; ``quick`` uses smaller grids.
 
     Rows carry the keys of :data:`COLUMNS`. A case a scheme cannot run (the paper's scheme in
     axisymmetric geometry or with an outlet) gives a row with NaN values and the reason in
-    ``note``.
+    ``note``. ``progress`` (a :class:`granseg.progress.Progress`) hears each scheme and case.
     """
-    rows = []
-    for name in _schemes.SCHEMES:
-        for case, (fn, label) in CASES.items():
-            rows += _rows(name, case, fn, GRIDS[case][0 if quick else 1], label)
-    return [{k: r.get(k) for k in COLUMNS} for r in rows]
+    runs = [(name, case, fn, GRIDS[case][0 if quick else 1], label)
+            for name in _schemes.SCHEMES for case, (fn, label) in CASES.items()]
+    return _run(runs, progress)
 
 
-def run_field_cases(quick: bool = False) -> list[dict]:
+def run_field_cases(quick: bool = False, progress=None) -> list[dict]:
     """The diffusivity-field cases (:data:`FIELD_CASES`) for every finite-volume scheme.
 
     Rows as :func:`run_cases`. The paper's Lax-Wendroff schemes are left out: they take a
     constant ``D`` (eqs. 9-10) and refuse a field.
     """
+    runs = [(name, case, fn, FIELD_GRIDS[case][0 if quick else 1], label)
+            for name, sch in _schemes.SCHEMES.items() if sch.uses_projection
+            for case, (fn, label) in FIELD_CASES.items()]
+    return _run(runs, progress)
+
+
+def _run(runs, progress) -> list[dict]:
+    """Rows of each ``(scheme, case, fn, grids, label)``, each run's share of the work taken
+    as the sum over its grids of n^2."""
+    parts = members(progress, [sum(n**2 for n in grids) for *_, grids, _ in runs],
+                    [f"{case}, {name}" for name, case, *_ in runs])
     rows = []
-    for name, sch in _schemes.SCHEMES.items():
-        if not sch.uses_projection:
-            continue
-        for case, (fn, label) in FIELD_CASES.items():
-            rows += _rows(name, case, fn, FIELD_GRIDS[case][0 if quick else 1], label)
+    for part, (name, case, fn, grids, label) in zip(parts, runs, strict=True):
+        rows += _rows(name, case, fn, grids, label)
+        report(part, 1.0, f"{len(grids)} grids")
     return [{k: r.get(k) for k in COLUMNS} for r in rows]

@@ -62,6 +62,7 @@ import numpy as np
 
 from .. import io as gio
 from ..errors import ConvergenceError, ParameterError
+from ..progress import report
 from . import export
 from .forms import PlanarFlow, circle_wall, vector_dofs
 from .mesh import DrumMesh, drum_section
@@ -515,13 +516,18 @@ def _eps_for(params, lam):
     return float(e0 * (e1 / e0) ** f)
 
 
-def solve_drum(params: DrumParameters = DrumParameters(), verbose: bool = False) -> DrumSolution:
+def solve_drum(params: DrumParameters = DrumParameters(), verbose: bool = False,
+               progress=None) -> DrumSolution:
     """Steady drum flow with a computed free surface.
 
     The state is marched in time from solid-body rotation under a straight surface (implicit Euler
     for the velocity, Newton per step; the surface moved with its normal velocity after each
     step, then remeshed) until the surface is a streamline to ``kinematic_tol``. A final steady
     Newton solve on the last surface gives the exported state.
+
+    ``progress`` (a :class:`granseg.progress.Progress`) hears the continuation as the first
+    fifth of the work and then the surface steps by the kinematic residual's way, on a log
+    scale, from its first value down to ``kinematic_tol``.
 
     Raises
     ------
@@ -535,7 +541,10 @@ def solve_drum(params: DrumParameters = DrumParameters(), verbose: bool = False)
     coarse = None
     if params.warm_start_size is not None and params.warm_start_size > params.size_surface:
         coarse = solve_drum(replace(params, size_surface=params.warm_start_size,
-                                    warm_start_size=None), verbose=verbose)
+                                    warm_start_size=None), verbose=verbose,
+                            progress=None if progress is None else progress.span(
+                                0.0, 0.3, f"warm start, h = {params.warm_start_size:g} m"))
+        progress = None if progress is None else progress.span(0.3, 1.0)
         surface = _restore_area(_redistribute(coarse.surface, surface.shape[0], R),
                                 params.fill_fraction * np.pi * R**2, R)
     area_target = params.fill_fraction * np.pi * R**2
@@ -563,16 +572,19 @@ def solve_drum(params: DrumParameters = DrumParameters(), verbose: bool = False)
         etas.append(max(etas[-1] / np.sqrt(10.0), params.viscosity_min))
     drum, problem = _build(params, surface, lams[0])
     u, p = _initial_state(params, drum, problem)
-    for lam, eta_min in [(lam, etas[0]) for lam in lams] + [(lams[-1], e) for e in etas[1:]]:
+    schedule = [(lam, etas[0]) for lam in lams] + [(lams[-1], e) for e in etas[1:]]
+    for i, (lam, eta_min) in enumerate(schedule):
         problem.rheology = replace(params, viscosity_min=eta_min).make_rheology(lam)
         problem.walls[0].slip_regularisation = _eps_for(params, lam)
         r = newton(problem, u, p)
         u, p = r.u, r.p
         history["lambda"].append(lam)
         history["viscosity_min"].append(eta_min)
+        line = (f"continuation lambda={lam:.3g} 1/s, eta_min={eta_min:.3g} Pa s: "
+                f"{r.iterations} Newton iterations")
         if verbose:
-            print(f"continuation lambda={lam:.3g} 1/s, eta_min={eta_min:.3g} Pa s: "
-                  f"{r.iterations} Newton iterations")
+            print(line)
+        report(progress, 0.2 * (i + 1) / len(schedule), line)
     t = 0.0
     steps = 0
     remeshes = 0
@@ -583,10 +595,13 @@ def solve_drum(params: DrumParameters = DrumParameters(), verbose: bool = False)
         history["kinematic_residual"].append(res_k)
         history["time_s"].append(t)
         history["area_error"].append(drum.area() / area_target - 1.0)
+        line = (f"surface step {steps} tau={t:.3f} s: kinematic residual {res_k:.3e}, "
+                f"peak surface speed {np.max(speed):.3f} m/s, elements {drum.elements}")
         if verbose:
-            print(f"surface step {steps} tau={t:.3f} s: kinematic residual {res_k:.3e}, "
-                  f"peak surface speed {np.max(speed):.3f} m/s, elements {drum.elements}, "
-                  f"{time.perf_counter() - t0:.1f} s")
+            print(f"{line}, {time.perf_counter() - t0:.1f} s")
+        res_first = history["kinematic_residual"][0]
+        way = np.log(res_first / params.kinematic_tol) if res_first > params.kinematic_tol else 1.0
+        report(progress, 0.2 + 0.8 * np.clip(np.log(res_first / res_k) / way, 0.0, 1.0), line)
         if res_k < params.kinematic_tol and steps >= params.min_steps:
             break
         if steps >= params.max_surface_steps:
@@ -637,6 +652,7 @@ def solve_drum(params: DrumParameters = DrumParameters(), verbose: bool = False)
                                  "surface_steps": coarse.history["surface_steps"],
                                  "wall_time_s": coarse.wall_time_s}
     history["kinematic_residual_final"] = kinematic_residual(drum, problem, u)
+    report(progress, 1.0, f"steady surface after {steps} steps", force=True)
     history["surface_steps"] = steps
     history["simulated_time_s"] = t
     history["newton_total"] = newton_total
@@ -845,7 +861,8 @@ def _json(v):
     return str(v)
 
 
-def mesh_study(params: DrumParameters, sizes, n_points: int = 10, verbose: bool = False) -> dict:
+def mesh_study(params: DrumParameters, sizes, n_points: int = 10, verbose: bool = False,
+               progress=None) -> dict:
     """Table 1: surface velocity at ``n_points`` stations for each element size in ``sizes`` (m).
 
     Returns per level the element count, wall time, delta0 and the averaged velocity difference
@@ -853,9 +870,13 @@ def mesh_study(params: DrumParameters, sizes, n_points: int = 10, verbose: bool 
     ``n_points`` equally spaced streamwise stations in ``|x| <= 0.9 L``.
     """
     sizes = sorted((float(h) for h in sizes), reverse=True)
+    # each level's share of the work: its element count, ~ 1/h^2
+    ends = np.cumsum([h**-2 for h in sizes]) / np.sum([h**-2 for h in sizes])
     rows = []
-    for h in sizes:
-        sol = solve_drum(replace(params, size_surface=h), verbose=verbose)
+    for i, h in enumerate(sizes):
+        part = None if progress is None else progress.span(
+            ends[i - 1] if i else 0.0, ends[i], f"level {i + 1} of {len(sizes)}, h = {h:g} m")
+        sol = solve_drum(replace(params, size_surface=h), verbose=verbose, progress=part)
         t, n, mid, L, s, _ = surface_frame(sol)
         prof = surface_profile(sol, n_stations=n_points)
         xs = np.linspace(-0.9 * L, 0.9 * L, n_points)

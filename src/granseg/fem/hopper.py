@@ -46,6 +46,7 @@ import numpy as np
 
 from .. import io as gio
 from ..errors import ConvergenceError, ParameterError
+from ..progress import report
 from . import export
 from .axisym import AxisymFlow, NewtonReport
 from .hopper_mesh import (
@@ -517,7 +518,8 @@ def _limit_outlet_approach(cfg: HopperConfig, surf, vel, dt: float) -> float:
 
 
 def run_discharge(cfg: HopperConfig, *, keep_snapshots: bool = True, log=None,
-                  surface=None, stop_on_failure: bool = False) -> DischargeResult:
+                  surface=None, stop_on_failure: bool = False,
+                  progress=None) -> DischargeResult:
     """Settle, open the outlet and discharge until ``stop_mass_fraction`` of the mass remains
     (or the flow stops, see :func:`_end_reason`).
 
@@ -532,7 +534,8 @@ def run_discharge(cfg: HopperConfig, *, keep_snapshots: bool = True, log=None,
     keep_snapshots : bool
         Keep the FEM snapshot of every stage (for export).
     log : callable, optional
-        ``log(str)`` for progress lines.
+        ``log(str)`` for the run's events (settling, the cut at the orifice plane, its end) and,
+        without ``progress``, a line per stage.
     surface : ndarray, shape (n, 2), optional
         Initial free surface (r, z) in m, from the axis to the wall (default: flat at the fill
         height); used to start a run late in a discharge.
@@ -540,6 +543,8 @@ def run_discharge(cfg: HopperConfig, *, keep_snapshots: bool = True, log=None,
         End the run at the last converged stage when a later stage fails to mesh or converge
         (recorded in ``end_reason``) instead of raising; without it only stages after the cut
         at the orifice plane may end the run so. The opening solve always raises.
+    progress : granseg.progress.Progress, optional
+        Hears each stage: the fraction of the load discharged towards ``stop_mass_fraction``.
 
     Returns
     -------
@@ -584,10 +589,16 @@ def run_discharge(cfg: HopperConfig, *, keep_snapshots: bool = True, log=None,
             u, p = flow.split(x)
             res.snapshots.append(export.snapshot_from_p2(flow.ub, u,
                                                          scalars={"pressure": (flow.pb, p)}))
-        say(f"stage {stage}: t={t:.3f} s W={W:.4f} kg/s M={mv:.4f} kg "
-            f"discharged={discharged:.4f} kg elements={mesh.nelements} newton={its}"
-            + (f" cut r_c={surf[0, 0] * 1e3:.2f} mm" if surface_is_cut(surf) else ""))
+        line = (f"stage {stage}: t={t:.3f} s W={W:.4f} kg/s M={mv:.4f} kg "
+                f"discharged={discharged:.4f} kg elements={mesh.nelements} newton={its}"
+                + (f" cut r_c={surf[0, 0] * 1e3:.2f} mm" if surface_is_cut(surf) else ""))
         reason = _end_reason(cfg, res, stage, m0)
+        if progress is None:
+            say(line)
+        elif reason:
+            progress.done(line)
+        else:
+            progress((1.0 - mv / m0) / max(1.0 - cfg.stop_mass_fraction, 1e-12), line)
         if reason:
             res.end_reason = reason
             say(f"{reason}: discharge ends")
@@ -611,6 +622,7 @@ def run_discharge(cfg: HopperConfig, *, keep_snapshots: bool = True, log=None,
         except ParameterError as exc:
             res.end_reason = f"free surface no longer meets the outlet ({exc})"
             say(f"{res.end_reason}: discharge ends")
+            report(progress, 1.0, "end", force=True)
             break
         if surface_is_cut(new) and not surface_is_cut(surf):
             say(f"free surface reached the orifice plane at t={t + dt:.3f} s: region cut at "
@@ -629,6 +641,7 @@ def run_discharge(cfg: HopperConfig, *, keep_snapshots: bool = True, log=None,
             # (recorded, converged) stage
             res.end_reason = f"stage at t={t + dt:.3f} s failed ({exc})"
             say(f"{res.end_reason}: discharge ends")
+            report(progress, 1.0, "end", force=True)
             break
         discharged += W * dt
         t += dt
@@ -878,7 +891,7 @@ def orifice_froude(W, D0, density, gravity):
 
 
 def beverloo_study(cfg: HopperConfig, diameters=(0.020, 0.025, 0.030), *, k: float = 1.5,
-                   discharged_fraction: float = 0.15, log=None) -> dict:
+                   discharged_fraction: float = 0.15, log=None, progress=None) -> dict:
     """Steady-phase discharge rates for several outlet diameters and the Beverloo fit.
 
     Each run opens the outlet and discharges ``discharged_fraction`` of its mass (the rate is
@@ -887,12 +900,16 @@ def beverloo_study(cfg: HopperConfig, diameters=(0.020, 0.025, 0.030), *, k: flo
     stage (``stages`` and ``end_reasons`` record it); a run needs one stage beyond the opening.
     Fits: W = C ρ √g (D0 − k d)^n with n free, C at n = 5/2, and the same with k = 0; the
     orifice Froude number of each run and of Beverloo's law (:func:`orifice_froude`).
+    ``progress`` (a :class:`granseg.progress.Progress`) hears each run as its part of the study.
     """
     rates, walls, spread, stages, reasons = [], [], [], [], []
-    for D0 in diameters:
+    for i, D0 in enumerate(diameters):
         c = replace(cfg, outlet_diameter=float(D0), stop_mass_fraction=1 - discharged_fraction,
                     steady_window=(0.0, 1.0))
-        r = run_discharge(c, keep_snapshots=False, log=log, stop_on_failure=True)
+        part = None if progress is None else progress.part(
+            i, len(diameters), f"outlet {i + 1} of {len(diameters)}, D0 = {D0 * 1e3:.1f} mm")
+        r = run_discharge(c, keep_snapshots=False, log=log, stop_on_failure=True,
+                          progress=part)
         if len(r.rates) < 2:
             raise ConvergenceError(f"Beverloo study, outlet_diameter={D0!r}: only the opening "
                                    f"converged ({r.end_reason})")

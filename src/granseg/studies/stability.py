@@ -33,6 +33,7 @@ from ..ads.stepping import march
 from ..ads.verification import LAYER, _logistic_cell_average
 from ..errors import GransegError
 from ..flows import analytic
+from ..progress import report
 from .common import Timer, label, warm_up
 
 PAPER_SCHEME = "liu-lax-wendroff"
@@ -146,10 +147,13 @@ def ads_rows(*, layer_ny: int = 32, drum_n: int = 32, t_drum: float = 2.0,
              schemes=(DEFAULT_SCHEME, PAPER_SCHEME), peclets=(0.1, 1.0, 10.0, 100.0, 1e3, 1e4),
              under_resolved=(8, 12), percolation_factors=(10.0, 100.0),
              fines=(0.01, 0.5, 0.99), dt_factors=(0.5, 0.9, 1.1),
-            forced_factors=(1.1, 3.0), t_layer: float = 10.0):
-    """ADS rows of the map (see the module docstring). Grid sizes are cells per direction."""
+            forced_factors=(1.1, 3.0), t_layer: float = 10.0, progress=None):
+    """ADS rows of the map (see the module docstring). Grid sizes are cells per direction.
+    ``progress`` (a :class:`granseg.progress.Progress`) hears each row as an equal share."""
     warm_up(schemes)
-    rows = []
+    total = len(schemes) * (len(peclets) + 2 + len(percolation_factors) + len(fines)
+                            + len(under_resolved) + len(dt_factors) + len(forced_factors))
+    rows = _Rows(progress, total)
     h, gam, S, c0 = LAYER["h"], LAYER["gamma"], LAYER["S"], LAYER["c0"]
     layer = analytic.sheared_layer(height=h, length=h / layer_ny, shear_rate=gam, nx=2,
                                    ny=layer_ny)
@@ -209,7 +213,21 @@ def ads_rows(*, layer_ny: int = 32, drum_n: int = 32, t_drum: float = 2.0,
             rows.append(_row("ads", "fixed dt (lens drum, forced past the guard)",
                              "dt / dt_limit", f, s, f"{drum_n}x{drum_n}",
                              time_to_solution_s=tm.wall_s, **out))
-    return rows
+    return list(rows)
+
+
+class _Rows(list):
+    """A list of map rows that reports each appended row as ``1 / total`` of the work."""
+
+    def __init__(self, progress, total: int):
+        super().__init__()
+        self.progress, self.total = progress, total
+
+    def append(self, row):
+        super().append(row)
+        report(self.progress, len(self) / self.total,
+               f"{row['case']} {row['parameter']} = {row['value']:.3g}, {row['scheme']}: "
+               f"{row['failure_mode'] or 'ok'}")
 
 
 def froude_omega(froude: float, radius: float, gravity: float = 9.8) -> float:
@@ -219,8 +237,9 @@ def froude_omega(froude: float, radius: float, gravity: float = 9.8) -> float:
 
 def fem_rows(*, size: float = 0.012, lambdas=(0.3, 0.03, 0.003), angles=(5.0, 25.0, 45.0),
              cohesions=(0.0, 50.0), froudes=(1e-5, 1e-4, 1e-3, 1e-2), coarse=(0.015,),
-             cfls=(2.0, 8.0), max_surface_steps: int = 30):
-    """FEM drum rows of the map (coarse meshes; see the module docstring)."""
+             cfls=(2.0, 8.0), max_surface_steps: int = 30, progress=None):
+    """FEM drum rows of the map (coarse meshes; see the module docstring). ``progress`` (a
+    :class:`granseg.progress.Progress`) hears each case's drum solve as an equal share."""
     from dataclasses import replace
 
     from ..fem import drum as fd
@@ -234,7 +253,8 @@ def fem_rows(*, size: float = 0.012, lambdas=(0.3, 0.03, 0.003), angles=(5.0, 25
     cases += [("element size, m", "size_surface", v) for v in coarse]
     cases += [("surface step CFL", "cfl", v) for v in cfls]
     rows = []
-    for what, key, v in cases:
+    for k, (what, key, v) in enumerate(cases):
+        part = None if progress is None else progress.part(k, len(cases), f"{what} = {v:g}")
         if key == "froude":
             p = replace(base, omega=froude_omega(v, base.radius, base.gravity))
         else:
@@ -246,7 +266,7 @@ def fem_rows(*, size: float = 0.012, lambdas=(0.3, 0.03, 0.003), angles=(5.0, 25
             p = replace(base, **kw)
         with Timer() as tm:
             try:
-                sol = fd.solve_drum(p)
+                sol = fd.solve_drum(p, progress=part)
                 s = fd.summary(sol)
                 h = sol.history
                 out = {"converged": s["kinematic_residual"] < p.kinematic_tol,
@@ -267,4 +287,5 @@ def fem_rows(*, size: float = 0.012, lambdas=(0.3, 0.03, 0.003), angles=(5.0, 25
                     out["iterations"] = len(hist) - 1
         rows.append(_row("fem", f"drum: {what.split(',')[0]}", what, v, "taylor-hood-p2p1",
                          f"h={p.size_surface:g} m", time_to_solution_s=tm.wall_s, **out))
+        report(part, 1.0, rows[-1]["failure_mode"] or "ok", force=True)
     return rows

@@ -34,6 +34,7 @@ import numpy as np
 from .. import io as gio
 from ..ads import DEFAULT_SCHEME, solve, verification
 from ..flows import analytic
+from ..progress import members, report
 from .common import Timer, label, warm_up
 
 PAPER_SCHEME = "liu-lax-wendroff"
@@ -54,9 +55,13 @@ def fit_order(resolutions, errors) -> float:
     return float(-np.polyfit(np.log(n[ok]), np.log(e[ok]), 1)[0])
 
 
-def ads_exact_rows(grids, schemes) -> list[dict]:
-    """Rows ``case, scheme, resolution, error, observed_order, wall_time_s, cpu_time_s, ...``."""
+def ads_exact_rows(grids, schemes, progress=None) -> list[dict]:
+    """Rows ``case, scheme, resolution, error, observed_order, wall_time_s, cpu_time_s, ...``;
+    ``progress`` (a :class:`granseg.progress.Progress`) hears each run."""
     warm_up(schemes)
+    runs = [(scheme, case, n) for scheme in schemes for case in EXACT_CASES for n in grids]
+    parts = iter(members(progress, [n**2 for *_, n in runs],
+                         [f"{case}, {label(s)}, n = {n}" for s, case, n in runs]))
     rows = []
     for scheme in schemes:
         for case, fn in EXACT_CASES.items():
@@ -64,6 +69,7 @@ def ads_exact_rows(grids, schemes) -> list[dict]:
             for n in grids:
                 with Timer() as tm:
                     r = fn(scheme, n)
+                report(next(parts), 1.0, f"error {r['error']:.3g}")
                 part.append({
                     "case": case, "scheme": label(scheme), "resolution": n,
                     "resolution_kind": "cells across the layer", "error": r["error"],
@@ -79,13 +85,13 @@ def ads_exact_rows(grids, schemes) -> list[dict]:
 
 
 def drum_run(n: int, scheme, *, radius: float, delta0: float, omega: float, diffusivity: float,
-             percolation_length: float, initial_fines: float, t_end: float):
+             percolation_length: float, initial_fines: float, t_end: float, progress=None):
     """One ADS run of the lens drum on an ``n x n`` grid: final field, attributes, times."""
     flow = analytic.lens_drum(radius=radius, delta0=delta0, omega=omega, nx=n, ny=n)
     flow = gio_flow(flow)
     with Timer() as tm:
         ds = solve(flow, diffusivity=diffusivity, percolation_length=percolation_length,
-                   initial_fines=initial_fines, t_end=t_end, scheme=scheme)
+                   initial_fines=initial_fines, t_end=t_end, scheme=scheme, progress=progress)
     c = ds["concentration_small"].isel(time=-1).values
     return c, dict(ds.attrs), tm
 
@@ -124,7 +130,7 @@ DRUM_REFERENCES = (DEFAULT_SCHEME, PAPER_SCHEME, "muscl-minmod")
 
 
 def ads_drum_rows(grids, reference_grid: int, schemes, *, references=DRUM_REFERENCES,
-                  **problem) -> list[dict]:
+                  progress=None, **problem) -> list[dict]:
     """Every scheme on every grid of the lens drum, errors against each reference run.
 
     ``problem`` holds ``radius, delta0, omega, diffusivity, percolation_length, initial_fines,
@@ -134,22 +140,27 @@ def ads_drum_rows(grids, reference_grid: int, schemes, *, references=DRUM_REFERE
     ``role=reference``. ``error_lower_bound_conservation = c0 |fines relative change|`` bounds
     the error against *any* conservative solution from below (the exact solution keeps the
     fines volume of the closed drum, and ``mean |c - c*| >= |mean c - mean c*|`` on the run's
-    own material cells), so it needs no reference.
+    own material cells), so it needs no reference. ``progress`` (a
+    :class:`granseg.progress.Progress`) hears each run, weighted by cells times steps (n^3).
     """
     for n in grids:
         if reference_grid % n:
             raise ValueError(f"reference grid {reference_grid} is not a multiple of grid {n}")
     warm_up(set(schemes) | set(references))
+    runs = [(ref, reference_grid) for ref in references] + [(s, n) for s in schemes
+                                                              for n in grids]
+    parts = iter(members(progress, [n**3 for _, n in runs],
+                         [f"lens drum, {label(s)}, n = {n}" for s, n in runs]))
     refs = {}
     rows = []
     for ref in references:
-        c, attrs, tm = drum_run(reference_grid, ref, **problem)
+        c, attrs, tm = drum_run(reference_grid, ref, progress=next(parts), **problem)
         refs[label(ref)] = c
         rows.append(_drum_row(ref, reference_grid, attrs, tm, role="reference"))
     for scheme in schemes:
         part = []
         for n in grids:
-            c, attrs, tm = drum_run(n, scheme, **problem)
+            c, attrs, tm = drum_run(n, scheme, progress=next(parts), **problem)
             row = _drum_row(scheme, n, attrs, tm, role="study")
             row["error_lower_bound_conservation"] = problem["initial_fines"] * abs(
                 float(attrs["fines_relative_change"]))
@@ -260,8 +271,11 @@ def _ratio_row(b, ref, time_key, r):
 
 def fem_levels(sizes, *, base=None, grid_spacing: float = 2.5e-3, diffusivity: float,
                percolation_length: float, initial_fines: float, steady_tol: float = 1e-3,
-               n_points: int = 10) -> tuple[list[dict], dict]:
+               n_points: int = 10, progress=None) -> tuple[list[dict], dict]:
     """The FEM drum at each element size of ``sizes`` (m), errors against the finest.
+
+    ``progress`` (a :class:`granseg.progress.Progress`) hears each level's drum solve, weighted
+    by its element count (~ 1/h^2).
 
     Returns the rows (``case=fem-drum``, ``mesh_level``, ``resolution`` = element size in m,
     elements, the Table 1 metric ``error`` and ``velocity_l2_rel`` against the finest level,
@@ -274,11 +288,13 @@ def fem_levels(sizes, *, base=None, grid_spacing: float = 2.5e-3, diffusivity: f
     base = base or fd.DrumParameters()
     sizes = sorted((float(h) for h in sizes), reverse=True)
     levels = []
+    parts = members(progress, [h**-2 for h in sizes],
+                    [f"level {k + 1} of {len(sizes)}, h = {h:g} m" for k, h in enumerate(sizes)])
     with tempfile.TemporaryDirectory() as tmp:
         for k, h in enumerate(sizes):
             p = replace(base, size_surface=h, warm_start_size=None)
             with Timer() as tm:
-                sol = fd.solve_drum(p)
+                sol = fd.solve_drum(p, progress=parts[k])
             prof = fd.surface_profile(sol, n_stations=41)
             t, n, mid, L, s, _ = fd.surface_frame(sol)
             xs = np.linspace(-0.9 * L, 0.9 * L, n_points)
