@@ -33,10 +33,15 @@ include: "workflow/rules/studies.smk"
 include: "workflow/rules/hopper.smk"
 include: "workflow/rules/calibration.smk"
 include: "workflow/rules/elastic.smk"
+include: "workflow/rules/headline.smk"
+
+
+report: "workflow/report/workflow.rst"
 
 
 rule all:
     input:
         all_targets(),
         elastic_targets(),
+        RESULTS + "/tables/headline.csv",
     default_target: True

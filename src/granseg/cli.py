@@ -137,6 +137,29 @@ def _logs(args) -> int:
     return 1 if bad else 0
 
 
+def _headline_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("old", help="headline table of one run (results/tables/headline.csv)")
+    p.add_argument("new", help="headline table of another run")
+    p.add_argument("--rtol", type=float, default=1e-9,
+                   help="relative change reported (default 1e-9)")
+
+
+@command("headline", "list the headline numbers that differ between two runs")(
+    _headline_arguments
+)
+def _headline(args) -> int:
+    from . import headline
+
+    old, new = headline.read(args.old), headline.read(args.new)
+    diff = headline.compare(old, new, rtol=args.rtol)
+    for d in diff:
+        print(f"{d['quantity']} [{d['scene']}]: {d['old']:.10g} -> {d['new']:.10g} "
+              f"(relative {d['relative']:.3g})")
+    print(f"{len(diff)} of {len({(r['quantity'], r['scene']) for r in old + new})} numbers "
+          f"differ by more than {args.rtol:g} (relative)")
+    return 1 if diff else 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
 

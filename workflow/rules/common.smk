@@ -75,6 +75,22 @@ def figure(name):
     return [f"{RESULTS}/figures/{name}.{ext}" for ext in FIGURE_FORMATS]
 
 
+def headline_inputs():
+    """The summary files of this run's targets that granseg.headline reads."""
+    targets = set(all_targets())
+    ends = ("/flow/summary.json", "/tables/table1.csv", "/verification/ads.csv",
+            "/tables/work_precision_ads_ratio.csv")
+    out = {f for f in targets if f.endswith(ends)}
+    if fem_scenes("drum"):
+        out.add(RESULTS + "/drum/flow/summary.json")
+    out.update(f"{RESULTS}/{s}/flow/beverloo.json" for s in beverloo_scenes())
+    if RESULTS + "/tables/calibration.csv" in targets:
+        out.add(f"{RESULTS}/{CAL_SCENE}/calibration/calibration.json")
+    if RESULTS + "/figures/fig10.png" in targets:
+        out.add(RESULTS + "/figures/fig10_measures.json")
+    return sorted(out)
+
+
 def all_targets():
     """Everything `rule all` builds. Hopper scenes join once their FEM flow rules exist."""
     return (
