@@ -27,8 +27,10 @@ def run(tmp_path):
                   r / "hopper55" / "flow" / "beverloo.json")
     io.write_text(json.dumps({"S_opt": 0.002, "error_opt": 0.015, "errors": [0.2, 0.015]}),
                   r / "hopper55" / "calibration" / "calibration.json")
-    io.write_text(json.dumps({"excess_order": {"coarse_mean": 0.76, "first": "fines"},
-                              "share": 0.95, "samples": [1, 2]}),
+    io.write_text(json.dumps({"coarse_excess_mean_m": 0.76, "fines_excess_mean_m": None,
+                              "grid_check": {"coarse_excess_mean_m": 0.74},
+                              "order_sensitivity": {"fines_first": 15},
+                              "coarse_drop": 0.02, "samples": [1, 2]}),
                   r / "figures" / "fig10_measures.json")
     io.write_csv([{"scene": "drum", "elements": 357, "difference_to_finer": 0.028},
                   {"scene": "drum", "elements": 632, "difference_to_finer": ""}],
@@ -46,18 +48,21 @@ def test_collect_reads_each_kind_with_scene_unit_and_source(run):
     got = {(r["quantity"], r["scene"]): r for r in rows}
     d0 = got[("flowing-layer depth delta0 at the drum centre", "drum")]
     assert d0["value"] == 0.0144 and d0["unit"] == "m"
-    assert d0["source"].endswith("drum/flow/summary.json")
+    assert d0["source"].endswith("drum/flow/summary.json") and d0["kind"] == "result"
+    assert got[("FEM wall time", "drum")]["kind"] == "timing"
     assert got[("steady discharge rate W", "hopper55")]["value"] == 0.358
     assert got[("Beverloo study: W at D0 = 25 mm", "hopper55")]["value"] == 0.358
     assert got[("calibrated percolation length S", "hopper55")]["value"] == 0.002
-    assert got[("Fig. 10 excess_order.coarse_mean", "-")]["value"] == 0.76
-    assert got[("Fig. 10 share", "-")]["value"] == 0.95
+    when = "when: excess-weighted mean M/M_total of the coarse excess"
+    assert got[(f"Fig. 10 {when}", "-")]["value"] == 0.76
+    assert got[(f"Fig. 10 (2x finer ADS grid) {when}", "-")]["value"] == 0.74
+    assert got[("Fig. 10 order over the S x D grid: fines first", "-")]["value"] == 15
     assert got[("Table 1: difference to the next finer level, 357 elements", "drum")][
         "value"] == 0.028
     assert got[("ADS verification logistic: error on the finest grid", "muscl")]["value"] == 2.5e-4
     assert got[("ADS verification logistic: largest mass error", "muscl")]["value"] == 3e-15
-    # strings, lists and the drum keys a hopper summary does not hold give no rows
-    assert ("Fig. 10 samples", "-") not in got and ("Fig. 10 excess_order.first", "-") not in got
+    # settings, None, strings and the drum keys a hopper summary does not hold give no rows
+    assert not any("coarse_drop" in q or "fines excess" in q for q, _ in got)
     assert ("flowing-layer depth delta0 at the drum centre", "hopper55") not in got
     assert len(got) == len(rows)
 
@@ -83,3 +88,10 @@ def test_compare_lists_what_moved_and_what_is_missing(run, tmp_path):
     assert math.isnan(gone["new"])
     assert cli.main(["headline", str(a), str(b)]) == 1
     assert cli.main(["headline", str(a), str(a)]) == 0
+    # run times differ between any two runs: compared only when asked
+    timed = [dict(r) for r in rows]
+    t = next(r for r in timed if r["kind"] == "timing")
+    t["value"] *= 2
+    assert headline.compare(rows, timed) == []
+    assert [d["quantity"] for d in headline.compare(rows, timed, timings=True)] == [
+        t["quantity"]]

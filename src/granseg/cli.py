@@ -142,6 +142,8 @@ def _headline_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("new", help="headline table of another run")
     p.add_argument("--rtol", type=float, default=1e-9,
                    help="relative change reported (default 1e-9)")
+    p.add_argument("--timings", action="store_true",
+                   help="compare run times too (they differ between any two runs)")
 
 
 @command("headline", "list the headline numbers that differ between two runs")(
@@ -151,7 +153,7 @@ def _headline(args) -> int:
     from . import headline
 
     old, new = headline.read(args.old), headline.read(args.new)
-    diff = headline.compare(old, new, rtol=args.rtol)
+    diff = headline.compare(old, new, rtol=args.rtol, timings=args.timings)
     for d in diff:
         print(f"{d['quantity']} [{d['scene']}]: {d['old']:.10g} -> {d['new']:.10g} "
               f"(relative {d['relative']:.3g})")

@@ -19,7 +19,10 @@ from pathlib import Path
 
 from .errors import ParameterError
 
-COLUMNS = ("quantity", "scene", "value", "unit", "source")
+COLUMNS = ("quantity", "scene", "value", "unit", "kind", "source")
+#: ``kind`` of a row: a model result, or a measured run time (or a number made from one),
+#: which differs between any two runs and is left out of :func:`compare` unless asked.
+KINDS = ("result", "timing")
 
 #: File name -> ((key, quantity, unit), ...) of the numbers a JSON summary contributes; a key
 #: the file does not hold (e.g. a drum key in a hopper summary) gives no row.
@@ -45,7 +48,39 @@ JSON_FIELDS = {
         ("S_opt", "calibrated percolation length S", "m"),
         ("error_opt", "calibration misfit at S", "1"),
     ),
+    "fig10_measures.json": tuple(
+        (prefix + key, f"Fig. 10{label} {what}", unit)
+        for prefix, label in (("", ""), ("grid_check.", " (2x finer ADS grid)"))
+        for key, what, unit in (
+            ("variance_production_share",
+             "where: share of the percolation's variance production in the surface layer", "1"),
+            ("band_volume_share", "where: the surface layer's share of the volume", "1"),
+            ("surface_fines_centre_mean", "where to: surface-layer c_s on the centre line", "1"),
+            ("surface_fines_wall_mean", "where to: surface-layer c_s by the wall", "1"),
+            ("fines_excess_mean_m", "when: excess-weighted mean M/M_total of the fines excess",
+             "1"),
+            ("coarse_excess_mean_m",
+             "when: excess-weighted mean M/M_total of the coarse excess", "1"),
+            ("coarse_arrival_m", "when: first coarse-enriched sample, M/M_total", "1"),
+            ("fines_relative_change", "fines balance (relative change)", "1"),
+        )
+    ) + (
+        ("order_sensitivity.runs", "Fig. 10 order over the S x D grid: runs", "1"),
+        ("order_sensitivity.fines_first", "Fig. 10 order over the S x D grid: fines first",
+         "1"),
+        ("order_sensitivity.coarse_first", "Fig. 10 order over the S x D grid: coarse first",
+         "1"),
+    ),
 }
+
+
+def _get(d: dict, key: str):
+    """``d[a][b]`` for ``key = "a.b"`` (``None`` where a part is missing)."""
+    for part in key.split("."):
+        if not isinstance(d, dict) or part not in d:
+            return None
+        d = d[part]
+    return d
 
 
 def _number(v) -> float | None:
@@ -63,24 +98,12 @@ def _scene(path: Path, root: Path | None) -> str:
 
 def _json_rows(path: Path, scene: str) -> list[dict]:
     d = json.loads(path.read_text())
-    if path.name == "fig10_measures.json":
-        # every scalar of the Fig. 10 measures, by its key (nested keys joined with '.')
-        rows = []
-
-        def walk(obj, prefix):
-            for k, v in obj.items():
-                if isinstance(v, dict):
-                    walk(v, f"{prefix}{k}.")
-                elif _number(v) is not None:
-                    rows.append((f"Fig. 10 {prefix}{k}", _number(v), "1"))
-
-        walk(d, "")
-        return [_row(q, scene, v, u, path) for q, v, u in rows]
     fields = JSON_FIELDS.get(path.name)
     if fields is None:
         raise ParameterError(f"headline: no numbers are defined for {path.name!r} ({path})")
-    rows = [_row(q, scene, _number(d[k]), u, path) for k, q, u in fields
-            if k in d and _number(d.get(k)) is not None]
+    rows = [_row(q, scene, _number(_get(d, k)), u, path,
+                 "timing" if k.endswith("wall_time_s") else "result")
+            for k, q, u in fields if _number(_get(d, k)) is not None]
     if path.name == "beverloo.json":
         for d0, w, fr in zip(d["outlet_diameters_m"], d["discharge_rates_kg_s"],
                              d.get("orifice_froude", [math.nan] * len(d["outlet_diameters_m"])),
@@ -125,14 +148,14 @@ def _csv_rows(path: Path, scene: str) -> list[dict]:
         for r in rows:
             out.append(_row(f"ADS error ratio at equal {r['time'].replace('_s', '')} "
                             f"({r['scheme']}, reference {r['reference']}), median", r["case"],
-                            float(r["ratio_median"]), "1", path))
+                            float(r["ratio_median"]), "1", path, kind="timing"))
     else:
         raise ParameterError(f"headline: no numbers are defined for {path.name!r} ({path})")
     return out
 
 
-def _row(quantity, scene, value, unit, path) -> dict:
-    return {"quantity": quantity, "scene": scene, "value": value, "unit": unit,
+def _row(quantity, scene, value, unit, path, kind="result") -> dict:
+    return {"quantity": quantity, "scene": scene, "value": value, "unit": unit, "kind": kind,
             "source": str(path)}
 
 
@@ -155,11 +178,15 @@ def read(path: str | Path) -> list[dict]:
     return rows
 
 
-def compare(old: list[dict], new: list[dict], rtol: float = 1e-9) -> list[dict]:
+def compare(old: list[dict], new: list[dict], rtol: float = 1e-9,
+            timings: bool = False) -> list[dict]:
     """Rows of ``quantity, scene, old, new, relative change`` that differ by more than ``rtol``
-    (relative to the larger magnitude) or are in one table only (the other value NaN)."""
+    (relative to the larger magnitude) or are in one table only (the other value NaN); rows of
+    kind ``timing`` only with ``timings``."""
     key = lambda r: (r["quantity"], r["scene"])  # noqa: E731
-    a, b = {key(r): r["value"] for r in old}, {key(r): r["value"] for r in new}
+    keep = lambda rows: {key(r): r["value"] for r in rows  # noqa: E731
+                         if timings or r.get("kind", "result") != "timing"}
+    a, b = keep(old), keep(new)
     out = []
     for k in sorted(set(a) | set(b)):
         va, vb = a.get(k, math.nan), b.get(k, math.nan)
