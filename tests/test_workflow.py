@@ -29,17 +29,18 @@ def workdir(tmp_path):
     return tmp_path
 
 
-def snakemake(workdir, *args, check=True):
+def snakemake(workdir, *args, check=True, env=None):
     proc = subprocess.run([str(SNAKEMAKE), "--workflow-profile", "none", *args], cwd=workdir,
-                          env=ENV, capture_output=True, text=True, timeout=600)
+                          env={**ENV, **(env or {})}, capture_output=True, text=True,
+                          timeout=600)
     if check and proc.returncode:
         raise AssertionError(f"snakemake {' '.join(args)} failed:\n{proc.stdout}\n{proc.stderr}")
     return proc
 
 
-def planned(workdir, *args) -> dict[str, int]:
+def planned(workdir, *args, env=None) -> dict[str, int]:
     """Jobs a dry run would execute, by rule (from the 'Job stats' table)."""
-    out = snakemake(workdir, "-n", *args).stdout
+    out = snakemake(workdir, "-n", *args, env=env).stdout
     if "Nothing to be done" in out:
         return {}
     table = out.split("Job stats:", 1)[1].split("total", 1)[0]

@@ -11,7 +11,6 @@ rule calibrate_percolation_length:
     input:
         samples=lambda w: hopper_samples(CAL_SCENE, _sweep_labels()),
         reference=hopper_reference(CAL_SCENE),
-        code=package_code("hopper_ads.py"),
     output:
         calibration=f"{RESULTS}/{CAL_SCENE}/calibration/calibration.json",
         table=report(RESULTS + "/tables/calibration.csv", caption="../report/calibration.rst",
@@ -20,6 +19,7 @@ rule calibrate_percolation_length:
     params:
         percolation_lengths=lambda w: [HOPPER_RUNS[CAL_SCENE][r]["S"] for r in _sweep_labels()],
         twin_S=HSEG["twin"]["percolation_length"],
+        code=script_code("calibrate_percolation_length.py"),
     log:
         f"{RESULTS}/{CAL_SCENE}/logs/calibrate_percolation_length.log",
     priority: 10  # the hopper chain to the calibration is the critical path
@@ -36,13 +36,13 @@ rule plot_figure_09:
         "Fig. 9: calibration error vs S"
     input:
         calibration=f"{RESULTS}/{CAL_SCENE}/calibration/calibration.json",
-        code=package_code("plotting/hopper.py"),
     output:
         png=report(RESULTS + "/figures/fig09.png", caption="../report/fig09.rst", category="Hopper"),
         pdf=RESULTS + "/figures/fig09.pdf",
         record=RESULTS + "/figures/fig09.yaml",
     params:
         dpi=config["figures"]["dpi"],
+        code=script_code("plot_figure_09.py"),
     log:
         RESULTS + "/logs/plot_figure_09.log",
     threads: 1

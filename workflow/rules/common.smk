@@ -1,10 +1,12 @@
-# Shared definitions: the run table built from the configuration, wildcard constraints and the
-# list of final targets. The logic itself is in granseg.config.
+# Shared definitions: the run table built from the configuration, wildcard constraints, the
+# code hash of each rule's script and the list of final targets. The logic itself is in
+# granseg.config and granseg.provenance.
+import functools
 import re
 from pathlib import Path
 
-import granseg
 from granseg import config as gconfig
+from granseg import provenance
 
 gconfig.check_consistency(config)
 
@@ -35,17 +37,16 @@ def scenes_with_flow_source(source):
     return [name for name, s in config["scenes"].items() if s["flow"]["source"] == source]
 
 
-def package_code(*parts):
-    """Source files of the granseg modules run by a job, as inputs; editing them reruns the job.
+@functools.cache
+def script_code(script):
+    """Hash of the code a job runs: workflow/scripts/``script`` and every granseg module it
+    imports, transitively (granseg.provenance.code_hash, docstrings and comments left out).
 
-    (Snakemake tracks a rule's own script; the package code it calls is tracked this way.)
+    Every rule with a script passes the hash of its script as its ``code`` param, so
+    Snakemake's params rerun trigger reruns the job after a change to the code it runs, and
+    only then. Computed once per script per Snakemake run.
     """
-    root = Path(granseg.__file__).parent
-    files = []
-    for part in parts:
-        path = root / part
-        files += sorted(path.rglob("*.py")) if path.is_dir() else [path]
-    return [str(f) for f in files]
+    return provenance.code_hash(Path(workflow.basedir, "workflow", "scripts", script))
 
 
 def drum_flow(run):

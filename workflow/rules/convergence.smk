@@ -5,8 +5,6 @@
 rule run_ads_verification:
     message:
         "ADS verification against exact solutions"
-    input:
-        code=package_code("ads"),
     output:
         table=report(
             RESULTS + "/verification/ads.csv", caption="../report/ads_csv.rst", category="Verification"
@@ -14,6 +12,7 @@ rule run_ads_verification:
         record=RESULTS + "/verification/ads.yaml",
     params:
         quick=config["verification"]["quick"],
+        code=script_code("run_ads_verification.py"),
     log:
         RESULTS + "/verification/logs/run_ads_verification.log",
     benchmark:
@@ -29,8 +28,6 @@ rule run_ads_verification:
 rule generate_flow_field_on_grid:
     message:
         "Analytic thin-layer flow field of {wildcards.scene} on grid {wildcards.grid}"
-    input:
-        code=package_code("flows", "io.py"),
     output:
         flow=RESULTS + "/{scene}/convergence/{grid}/fields.nc",
         record=RESULTS + "/{scene}/convergence/{grid}/fields.yaml",
@@ -40,6 +37,7 @@ rule generate_flow_field_on_grid:
         omega=lambda w: config["scenes"][w.scene]["rotation_rate"],
         nx=lambda w: gconfig.scaled_grid(config["scenes"][w.scene]["ads"], float(w.grid[1:]))[0],
         ny=lambda w: gconfig.scaled_grid(config["scenes"][w.scene]["ads"], float(w.grid[1:]))[1],
+        code=script_code("generate_flow_field.py"),
     wildcard_constraints:
         scene=_alternatives(scenes_with_flow_source("lens")),
     log:
@@ -59,7 +57,6 @@ rule compare_ads_grids:
         "ADS grid study: grid dependence of the drum centre-line profile"
     input:
         concentration=concentration(GRID_RUNS),
-        code=package_code("plotting/profiles.py"),
     output:
         table=report(RESULTS + "/tables/ads_grid_study.csv", caption="../report/ads_grid_study.rst", category="Drum"),
         record=RESULTS + "/tables/ads_grid_study.yaml",
@@ -67,6 +64,7 @@ rule compare_ads_grids:
         runs=GRID_RUNS,
         grid_factors=GRID_FACTORS,
         radius=DRUM["geometry"]["radius"],
+        code=script_code("compare_ads_grids.py"),
     log:
         RESULTS + "/drum/logs/compare_ads_grids.log",
     threads: 1

@@ -6,7 +6,6 @@
 # (granseg.fem.evp_layer), and writes results/drum/flow/elastic_check.json; plot_elastic_check
 # draws it as a report figure.
 
-ELASTIC_CODE = [*FEM_DRUM_CODE, "fem/elastic.py", "fem/evp_layer.py", "io.py"]
 # elastic_targets() (in fem_common.smk) adds both outputs to `rule all`.
 
 
@@ -16,7 +15,6 @@ rule check_elastic_constants:
     input:
         native=RESULTS + "/drum/flow/native.vtu",
         summary=RESULTS + "/drum/flow/summary.json",
-        code=package_code(*ELASTIC_CODE),
     output:
         check=report(
             RESULTS + "/drum/flow/elastic_check.json",
@@ -28,6 +26,7 @@ rule check_elastic_constants:
         material={k: DRUM["material"][k]
                   for k in ("youngs_modulus", "poisson_ratio", "dilation_angle")},
         settings=DRUM.get("elastic_check"),
+        code=script_code("check_elastic_constants.py"),
     log:
         RESULTS + "/drum/logs/check_elastic_constants.log",
     benchmark:
@@ -45,7 +44,6 @@ rule plot_elastic_check:
         "Figure of the elastic-constants and dilatancy check"
     input:
         check=RESULTS + "/drum/flow/elastic_check.json",
-        code=package_code("plotting/elastic.py"),
     output:
         png=report(RESULTS + "/figures/elastic_check.png", caption="../report/elastic_check.rst",
                    category="FEM flow"),
@@ -53,6 +51,7 @@ rule plot_elastic_check:
         record=RESULTS + "/figures/elastic_check.yaml",
     params:
         dpi=config["figures"]["dpi"],
+        code=script_code("plot_elastic_check.py"),
     log:
         RESULTS + "/figures/logs/plot_elastic_check.log",
     threads: 1

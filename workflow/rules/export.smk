@@ -13,12 +13,12 @@ rule export_fields:
     input:
         native=RESULTS + "/{scene}/flow/native.vtu",
         summary=RESULTS + "/{scene}/flow/summary.json",
-        code=package_code("fem/export.py", "fem/drum.py", "io.py"),
     output:
         flow=RESULTS + "/{scene}/flow/fields.nc",
         record=RESULTS + "/{scene}/flow/fields.yaml",
     params:
         grid_spacing=lambda w: ads_cell_size(w.scene),
+        code=script_code("export_fields.py"),
     wildcard_constraints:
         scene=_alternatives(fem_scenes("drum")),
     log:
@@ -39,12 +39,12 @@ rule export_fields_on_grid:
     input:
         native=RESULTS + "/{scene}/flow/native.vtu",
         summary=RESULTS + "/{scene}/flow/summary.json",
-        code=package_code("fem/export.py", "fem/drum.py", "io.py"),
     output:
         flow=RESULTS + "/{scene}/convergence/{grid}/fields.nc",
         record=RESULTS + "/{scene}/convergence/{grid}/fields.yaml",
     params:
         grid_spacing=lambda w: ads_cell_size(w.scene, float(w.grid[1:])),
+        code=script_code("export_fields.py"),
     wildcard_constraints:
         scene=_alternatives(fem_scenes("drum")),
     log:
@@ -64,7 +64,6 @@ rule export_hopper_fields:
         "FEM discharge of {wildcards.scene} on the ADS grid"
     input:
         run=RESULTS + "/{scene}/flow/run.npz",
-        code=package_code(*HOPPER_CODE, "io.py"),
     output:
         flow=RESULTS + "/{scene}/flow/fields.nc",
         summary=report(RESULTS + "/{scene}/flow/summary.json",
@@ -73,6 +72,8 @@ rule export_hopper_fields:
         speed=RESULTS + "/{scene}/flow/speed.png",
         native=RESULTS + "/{scene}/flow/native/flow.pvd",
         record=RESULTS + "/{scene}/flow/fields.yaml",
+    params:
+        code=script_code("export_hopper_fields.py"),
     wildcard_constraints:
         scene=_alternatives(fem_scenes("hopper")),
     log:

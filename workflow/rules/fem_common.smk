@@ -5,11 +5,6 @@
 
 # Scenes whose FEM solver the pipeline runs: granseg.fem.drum and granseg.fem.hopper.
 FEM_SOLVERS = ["drum", "hopper55", "hopper15"]
-HOPPER_CODE = ["fem/__init__.py", "fem/hopper.py", "fem/hopper_mesh.py", "fem/axisym.py",
-               "fem/rheology.py", "fem/export.py", "fem/mesh.py"]
-# Modules a drum solve runs (editing one of them reruns the solve; the hopper modules do not).
-FEM_DRUM_CODE = ["fem/__init__.py", "fem/drum.py", "fem/forms.py", "fem/mesh.py",
-                 "fem/rheology.py", "fem/export.py"]
 # Keys of flow.fem that configure the mesh study only, not the run exported to the ADS.
 FEM_STUDY_KEYS = ("mesh_levels", "table1_points", "beverloo")
 

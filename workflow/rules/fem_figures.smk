@@ -12,6 +12,8 @@ rule tabulate_table_01:
     output:
         table=RESULTS + "/tables/table1.csv",
         record=RESULTS + "/tables/table1.yaml",
+    params:
+        code=script_code("tabulate_table_01.py"),
     log:
         RESULTS + "/figures/logs/tabulate_table_01.log",
     threads: 1
@@ -25,14 +27,13 @@ rule tabulate_table_01:
 rule tabulate_hopper_mesh_study:
     message:
         "Table 1 rows of {wildcards.scene}: FEM mesh study of the open-outlet flow"
-    input:
-        code=package_code(*HOPPER_CODE),
     output:
         table=RESULTS + "/{scene}/flow/mesh_study.csv",
         record=RESULTS + "/{scene}/flow/mesh_study.yaml",
     params:
         hopper=lambda w: hopper_config(w.scene),
         mesh_levels=lambda w: config["scenes"][w.scene]["flow"]["fem"]["mesh_levels"],
+        code=script_code("tabulate_hopper_mesh_study.py"),
     wildcard_constraints:
         scene=_alternatives(fem_scenes("hopper")),
     log:
@@ -50,8 +51,6 @@ rule tabulate_hopper_mesh_study:
 rule tabulate_fem_mesh_study:
     message:
         "Table 1 rows of the drum: FEM mesh study"
-    input:
-        code=package_code(*FEM_DRUM_CODE),
     output:
         table=RESULTS + "/drum/flow/mesh_study.csv",
         record=RESULTS + "/drum/flow/mesh_study.yaml",
@@ -60,6 +59,7 @@ rule tabulate_fem_mesh_study:
         overrides={k: v for k, v in fem_overrides("drum").items() if k != "size_surface"},
         mesh_levels=DRUM["flow"]["fem"]["mesh_levels"],
         points=DRUM["flow"]["fem"].get("table1_points", 10),
+        code=script_code("tabulate_fem_mesh_study.py"),
     log:
         RESULTS + "/drum/logs/tabulate_fem_mesh_study.log",
     benchmark:
@@ -77,7 +77,6 @@ rule plot_table_01:
         "Table 1 rendered as a figure"
     input:
         table=RESULTS + "/tables/table1.csv",
-        code=package_code("plotting/fem.py"),
     output:
         png=report(RESULTS + "/figures/table1.png", caption="../report/table1.rst",
                    category="FEM flow"),
@@ -87,6 +86,7 @@ rule plot_table_01:
         kind="table1",
         title="Table 1: FEM mesh study (velocity difference to the next finer level)",
         dpi=config["figures"]["dpi"],
+        code=script_code("plot_fem_tables.py"),
     log:
         RESULTS + "/figures/logs/plot_table_01.log",
     threads: 1
@@ -102,7 +102,6 @@ rule plot_flow_summary:
         "Summary of the FEM drum flow rendered as a figure"
     input:
         table=RESULTS + "/drum/flow/summary.json",
-        code=package_code("plotting/fem.py"),
     output:
         png=report(RESULTS + "/figures/fem_drum_summary.png",
                    caption="../report/fem_drum_summary.rst", category="FEM flow"),
@@ -112,6 +111,7 @@ rule plot_flow_summary:
         kind="summary",
         title="FEM drum flow (results/drum/flow/summary.json)",
         dpi=config["figures"]["dpi"],
+        code=script_code("plot_fem_tables.py"),
     log:
         RESULTS + "/figures/logs/plot_flow_summary.log",
     threads: 1
@@ -127,7 +127,6 @@ rule plot_figure_04:
         "Fig. 4: drum surface velocity, FEM vs lens model"
     input:
         profile=RESULTS + "/drum/flow/surface_velocity.csv",
-        code=package_code("plotting/fem.py"),
     output:
         png=report(RESULTS + "/figures/fig04.png", caption="../report/fig04.rst", category="Drum"),
         pdf=RESULTS + "/figures/fig04.pdf",
@@ -135,6 +134,7 @@ rule plot_figure_04:
     params:
         eta_min=DRUM["flow"]["fem"]["viscosity_min"],
         dpi=config["figures"]["dpi"],
+        code=script_code("plot_figure_04.py"),
     log:
         RESULTS + "/figures/logs/plot_figure_04.log",
     threads: 1
@@ -148,14 +148,13 @@ rule plot_figure_04:
 rule beverloo_study:
     message:
         "Beverloo study of {wildcards.scene}: discharge rate against outlet diameter"
-    input:
-        code=package_code(*HOPPER_CODE),
     output:
         study=RESULTS + "/{scene}/flow/beverloo.json",
     params:
         hopper=lambda w: hopper_config(w.scene),
         study=lambda w: config["scenes"][w.scene]["flow"]["fem"]["beverloo"],
         particle_diameter=lambda w: config["scenes"][w.scene]["particles"]["d_large"],
+        code=script_code("run_beverloo_study.py"),
     wildcard_constraints:
         scene=_alternatives(fem_scenes("hopper")),
     log:
@@ -175,7 +174,6 @@ rule plot_beverloo:
         "Discharge rate against outlet diameter (FEM) with Beverloo's correlation"
     input:
         studies=expand(RESULTS + "/{scene}/flow/beverloo.json", scene=beverloo_scenes()),
-        code=package_code("plotting/fem.py"),
     output:
         png=report(RESULTS + "/figures/beverloo.png", caption="../report/beverloo.rst",
                    category="FEM flow"),
@@ -183,6 +181,7 @@ rule plot_beverloo:
         record=RESULTS + "/figures/beverloo.yaml",
     params:
         dpi=config["figures"]["dpi"],
+        code=script_code("plot_beverloo.py"),
     log:
         RESULTS + "/figures/logs/plot_beverloo.log",
     threads: 1

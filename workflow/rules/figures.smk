@@ -7,7 +7,6 @@ rule plot_figure_05:
         "Fig. 5: drum concentration snapshots"
     input:
         concentration=concentration([SNAPSHOT_RUN]),
-        code=package_code("plotting"),
     output:
         png=report(RESULTS + "/figures/fig05.png", caption="../report/fig05.rst", category="Drum"),
         pdf=RESULTS + "/figures/fig05.pdf",
@@ -16,6 +15,7 @@ rule plot_figure_05:
         times=DRUM["figures"]["snapshot_times"],
         radius=DRUM["geometry"]["radius"],
         dpi=config["figures"]["dpi"],
+        code=script_code("plot_figure_05.py"),
     log:
         RESULTS + "/figures/logs/plot_figure_05.log",
     threads: 1
@@ -32,7 +32,6 @@ rule plot_figure_06:
     input:
         concentration=concentration([BASELINE]),
         reference=reference_file(DRUM["reference"].get("dem_centreline")),
-        code=package_code("plotting"),
     output:
         png=report(RESULTS + "/figures/fig06.png", caption="../report/fig06.rst", category="Drum"),
         pdf=RESULTS + "/figures/fig06.pdf",
@@ -40,6 +39,7 @@ rule plot_figure_06:
     params:
         radius=DRUM["geometry"]["radius"],
         dpi=config["figures"]["dpi"],
+        code=script_code("plot_figure_06.py"),
     log:
         RESULTS + "/figures/logs/plot_figure_06.log",
     threads: 1
@@ -56,7 +56,6 @@ rule plot_figure_07:
     input:
         sweep_D=concentration(SWEEP_D),
         sweep_S=concentration(SWEEP_S),
-        code=package_code("plotting"),
     output:
         png=report(RESULTS + "/figures/fig07.png", caption="../report/fig07.rst", category="Drum"),
         pdf=RESULTS + "/figures/fig07.pdf",
@@ -66,6 +65,7 @@ rule plot_figure_07:
         S=[DRUM_RUNS[r]["percolation_length"] for r in SWEEP_S],
         radius=DRUM["geometry"]["radius"],
         dpi=config["figures"]["dpi"],
+        code=script_code("plot_figure_07.py"),
     log:
         RESULTS + "/figures/logs/plot_figure_07.log",
     threads: 1
@@ -81,7 +81,6 @@ rule plot_ads_verification:
         "ADS verification figure"
     input:
         table=RESULTS + "/verification/ads.csv",
-        code=package_code("plotting"),
     output:
         png=report(
             RESULTS + "/figures/verification_ads.png",
@@ -92,6 +91,7 @@ rule plot_ads_verification:
         record=RESULTS + "/figures/verification_ads.yaml",
     params:
         dpi=config["figures"]["dpi"],
+        code=script_code("plot_ads_verification.py"),
     log:
         RESULTS + "/figures/logs/plot_ads_verification.log",
     threads: 1

@@ -10,8 +10,6 @@
 rule generate_flow_field:
     message:
         "Analytic thin-layer flow field of {wildcards.scene}"
-    input:
-        code=package_code("flows", "io.py"),
     output:
         flow=RESULTS + "/{scene}/flow/fields.nc",
         record=RESULTS + "/{scene}/flow/fields.yaml",
@@ -21,6 +19,7 @@ rule generate_flow_field:
         omega=lambda w: config["scenes"][w.scene]["rotation_rate"],
         nx=lambda w: config["scenes"][w.scene]["ads"]["nx"],
         ny=lambda w: config["scenes"][w.scene]["ads"]["ny"],
+        code=script_code("generate_flow_field.py"),
     wildcard_constraints:
         scene=_alternatives(scenes_with_flow_source("lens")),
     log:
@@ -40,7 +39,6 @@ rule solve_flow:
         "FEM flow of {wildcards.scene} (steady, computed free surface)"
     input:
         mesh=RESULTS + "/{scene}/mesh/mesh.json",
-        code=package_code(*FEM_DRUM_CODE, "io.py"),
     output:
         native=RESULTS + "/{scene}/flow/native.vtu",
         summary=report(
@@ -54,6 +52,7 @@ rule solve_flow:
         scene=lambda w: fem_scene_inputs(w.scene),
         overrides=lambda w: fem_overrides(w.scene),
         delta0_reference=lambda w: config["scenes"][w.scene]["flow"]["lens"]["delta0"],
+        code=script_code("solve_flow.py"),
     wildcard_constraints:
         scene=_alternatives(fem_scenes("drum")),
     log:
@@ -73,12 +72,12 @@ rule solve_hopper_flow:
         "FEM discharge of {wildcards.scene} (quasi-static stages, descending free surface)"
     input:
         mesh=RESULTS + "/{scene}/mesh/initial.json",
-        code=package_code(*HOPPER_CODE, "io.py"),
     output:
         run=RESULTS + "/{scene}/flow/run.npz",
         record=RESULTS + "/{scene}/flow/solve_flow.yaml",
     params:
         hopper=lambda w: hopper_config(w.scene),
+        code=script_code("solve_hopper_flow.py"),
     wildcard_constraints:
         scene=_alternatives(fem_scenes("hopper")),
     log:

@@ -9,7 +9,6 @@ HSEG = config["hopper_segregation"]
 HOPPERS = [s for s in ("hopper55", "hopper15") if s in config["scenes"]]
 CAL_SCENE = HSEG["calibration_scene"]
 GEOM_TAG = {"axisymmetric": "axi", "planar": "planar"}
-HOPPER_CODE_ADS = ["ads", "hopper_ads.py", "io.py"]
 
 
 def hopper_run_label(S, c0, geometry):
@@ -85,7 +84,6 @@ rule hopper_ads_run:
         "ADS discharge run {wildcards.hrun} of {wildcards.scene}"
     input:
         flow=RESULTS + "/{scene}/flow/fields.nc",
-        code=package_code(*HOPPER_CODE_ADS),
     output:
         concentration=RESULTS + "/{scene}/segregation/{hrun}/concentration.nc",
         samples=RESULTS + "/{scene}/segregation/{hrun}/samples.csv",
@@ -100,6 +98,7 @@ rule hopper_ads_run:
         output_every=HSEG["output_every"],
         scheme=HSEG["scheme"],
         refine=1,
+        code=script_code("run_hopper_ads.py"),
     log:
         RESULTS + "/{scene}/logs/hopper_ads_run/{hrun}.log",
     benchmark:
@@ -118,7 +117,6 @@ rule hopper_synthetic_twin:
         "Synthetic-twin reference of {wildcards.scene}: finer ADS grid, known S, seeded noise"
     input:
         flow=RESULTS + "/{scene}/flow/fields.nc",
-        code=package_code(*HOPPER_CODE_ADS),
     output:
         concentration=RESULTS + "/{scene}/reference/twin_concentration.nc",
         samples=RESULTS + "/{scene}/reference/twin_samples.csv",
@@ -136,6 +134,7 @@ rule hopper_synthetic_twin:
         refine=HSEG["twin"]["refine"],
         noise=HSEG["twin"]["noise"],
         seed=HSEG["twin"]["seed"],
+        code=script_code("run_hopper_ads.py"),
     log:
         RESULTS + "/{scene}/logs/hopper_synthetic_twin.log",
     benchmark:
@@ -155,7 +154,6 @@ rule hopper_prediction:
     input:
         flow=RESULTS + "/{scene}/flow/fields.nc",
         calibration=f"{RESULTS}/{CAL_SCENE}/calibration/calibration.json",
-        code=package_code(*HOPPER_CODE_ADS),
     output:
         concentration=RESULTS + "/{scene}/prediction/c{c0}/concentration.nc",
         samples=RESULTS + "/{scene}/prediction/c{c0}/samples.csv",
@@ -170,6 +168,7 @@ rule hopper_prediction:
         output_every=HSEG["output_every"],
         scheme=HSEG["scheme"],
         refine=1,
+        code=script_code("run_hopper_ads.py"),
     log:
         RESULTS + "/{scene}/logs/hopper_prediction/c{c0}.log",
     benchmark:
@@ -198,6 +197,7 @@ use rule hopper_prediction as hopper_prediction_refined with:
         output_every=HSEG["output_every"],
         scheme=HSEG["scheme"],
         refine=lambda w: int(w.refine),
+        code=script_code("run_hopper_ads.py"),
     log:
         RESULTS + "/{scene}/logs/hopper_prediction/c{c0}_refine{refine}.log",
     benchmark:
@@ -234,7 +234,6 @@ rule compare_hopper_geometry:
         "Axisymmetric vs planar balance of the hopper runs"
     input:
         samples=[f for s, rs in _geometry_runs().items() for f in hopper_samples(s, rs)],
-        code=package_code("hopper_ads.py", "plotting/hopper.py"),
     output:
         table=report(RESULTS + "/tables/hopper_geometry.csv",
                      caption="../report/hopper_geometry_table.rst", category="Hopper"),
@@ -245,6 +244,7 @@ rule compare_hopper_geometry:
     params:
         runs=_geometry_runs(),
         dpi=config["figures"]["dpi"],
+        code=script_code("plot_hopper_geometry.py"),
     log:
         RESULTS + "/logs/compare_hopper_geometry.log",
     threads: 1
@@ -261,7 +261,6 @@ rule hopper_surface_tracer:
         "outlet"
     input:
         flow=RESULTS + "/{scene}/flow/fields.nc",
-        code=package_code(*HOPPER_CODE_ADS),
     output:
         concentration=RESULTS + "/{scene}/segregation/surface_tracer/concentration.nc",
         samples=RESULTS + "/{scene}/segregation/surface_tracer/samples.csv",
@@ -275,6 +274,7 @@ rule hopper_surface_tracer:
         sample_fraction=HSEG["sample_fraction"],
         output_every=HSEG["output_every"],
         scheme=HSEG["scheme"],
+        code=script_code("run_hopper_tracer.py"),
     log:
         RESULTS + "/{scene}/logs/hopper_surface_tracer.log",
     benchmark:
@@ -302,7 +302,6 @@ rule hopper_order_sensitivity:
         "Which excess leaves {wildcards.scene} first, over a grid of S and D"
     input:
         flow=RESULTS + "/{scene}/flow/fields.nc",
-        code=package_code(*HOPPER_CODE_ADS),
     output:
         table=RESULTS + "/{scene}/segregation/order_sensitivity.csv",
         record=RESULTS + "/{scene}/segregation/order_sensitivity.yaml",
@@ -313,6 +312,7 @@ rule hopper_order_sensitivity:
         geometry=HSEG["geometry"],
         output_every=HSEG["output_every"],
         scheme=HSEG["scheme"],
+        code=script_code("run_hopper_order_sensitivity.py"),
     log:
         RESULTS + "/{scene}/logs/hopper_order_sensitivity.log",
     benchmark:
@@ -336,7 +336,6 @@ rule plot_figure_10:
         tracer=RESULTS + "/hopper15/segregation/surface_tracer/concentration.nc",
         refined=lambda w: _refined_prediction(),
         order=RESULTS + "/hopper15/segregation/order_sensitivity.csv",
-        code=package_code("hopper_ads.py", "plotting/hopper.py"),
     output:
         png=report(RESULTS + "/figures/fig10.png", caption="../report/fig10.rst", category="Hopper"),
         pdf=RESULTS + "/figures/fig10.pdf",
@@ -350,6 +349,7 @@ rule plot_figure_10:
         depth=HSEG["surface_tracer"]["depth"],
         grid_refine=HSEG["surface_tracer"]["grid_refine"],
         dpi=config["figures"]["dpi"],
+        code=script_code("plot_figure_10.py"),
     log:
         RESULTS + "/logs/plot_figure_10.log",
     threads: 1
@@ -367,7 +367,6 @@ rule plot_hopper_curves:
         samples=lambda w: _curve_inputs(w.fig)["samples"],
         reference=lambda w: _curve_inputs(w.fig)["reference"],
         calibration=f"{RESULTS}/{CAL_SCENE}/calibration/calibration.json",
-        code=package_code("hopper_ads.py", "plotting/hopper.py"),
     output:
         png=report(RESULTS + "/figures/fig{fig}.png", caption="../report/hopper_curves.rst",
                    category="Hopper"),
@@ -378,6 +377,7 @@ rule plot_hopper_curves:
     params:
         spec=lambda w: _curve_inputs(w.fig)["spec"],
         dpi=config["figures"]["dpi"],
+        code=script_code("plot_hopper_curves.py"),
     log:
         RESULTS + "/logs/plot_figure_{fig}.log",
     threads: 1

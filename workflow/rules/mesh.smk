@@ -6,14 +6,13 @@
 rule generate_mesh:
     message:
         "Starting FEM mesh of {wildcards.scene}"
-    input:
-        code=package_code(*FEM_DRUM_CODE),
     output:
         mesh=RESULTS + "/{scene}/mesh/initial.vtu",
         info=RESULTS + "/{scene}/mesh/mesh.json",
     params:
         scene=lambda w: fem_scene_inputs(w.scene),
         overrides=lambda w: fem_overrides(w.scene),
+        code=script_code("generate_mesh.py"),
     wildcard_constraints:
         scene=_alternatives(fem_scenes("drum")),
     log:
@@ -31,13 +30,12 @@ rule generate_mesh:
 rule generate_hopper_mesh:
     message:
         "Starting FEM mesh of {wildcards.scene} (axisymmetric section)"
-    input:
-        code=package_code(*HOPPER_CODE),
     output:
         mesh=RESULTS + "/{scene}/mesh/initial.vtu",
         info=RESULTS + "/{scene}/mesh/initial.json",
     params:
         hopper=lambda w: hopper_config(w.scene),
+        code=script_code("generate_hopper_mesh.py"),
     wildcard_constraints:
         scene=_alternatives(fem_scenes("hopper")),
     log:

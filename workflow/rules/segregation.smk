@@ -9,7 +9,6 @@ rule solve_segregation:
         "ADS run {wildcards.run} of the drum"
     input:
         flow=lambda w: drum_flow(w.run),
-        code=package_code("ads"),
     output:
         concentration=RESULTS + "/drum/segregation/{run}/concentration.nc",
         record=RESULTS + "/drum/segregation/{run}/concentration.yaml",
@@ -23,6 +22,7 @@ rule solve_segregation:
         dt=DRUM["ads"]["dt"],
         steady_tol=lambda w: gconfig.run_settings(DRUM, DRUM_RUNS[w.run])["steady_tol"],
         steady_solver=lambda w: gconfig.run_settings(DRUM, DRUM_RUNS[w.run])["steady_solver"],
+        code=script_code("solve_segregation.py"),
     log:
         RESULTS + "/drum/logs/solve_segregation/{run}.log",
     benchmark:
@@ -40,13 +40,13 @@ rule tabulate_drum_runs:
         "Summary table of the drum runs"
     input:
         concentration=concentration(DRUM_RUNS),
-        code=package_code("plotting/profiles.py"),
     output:
         table=report(RESULTS + "/tables/drum_runs.csv", caption="../report/drum_runs.rst", category="Drum"),
         record=RESULTS + "/tables/drum_runs.yaml",
     params:
         runs={r: {k: v for k, v in DRUM_RUNS[r].items() if k != "roles"} for r in DRUM_RUNS},
         radius=DRUM["geometry"]["radius"],
+        code=script_code("tabulate_drum_runs.py"),
     log:
         RESULTS + "/drum/logs/tabulate_drum_runs.log",
     threads: 1

@@ -20,8 +20,6 @@ def studies_targets():
 rule run_ads_work_precision_study:
     message:
         "ADS work-precision study (exact solutions and the lens drum)"
-    input:
-        code=package_code("ads", "flows", "studies"),
     output:
         table=report(
             RESULTS + "/tables/work_precision_ads.csv",
@@ -46,6 +44,7 @@ rule run_ads_work_precision_study:
         diffusivity=DRUM["segregation"]["diffusivity"],
         percolation_length=DRUM["segregation"]["percolation_length"],
         initial_fines=DRUM["segregation"]["initial_fines"],
+        code=script_code("run_ads_work_precision_study.py"),
     log:
         RESULTS + "/studies/logs/run_ads_work_precision_study.log",
     benchmark:
@@ -61,8 +60,6 @@ rule run_ads_work_precision_study:
 rule run_fem_work_precision_study:
     message:
         "FEM work-precision study (drum mesh levels, ADS profile on each export)"
-    input:
-        code=package_code("fem", "ads", "studies", "plotting/profiles.py"),
     output:
         table=report(
             RESULTS + "/tables/work_precision_fem.csv",
@@ -76,6 +73,7 @@ rule run_fem_work_precision_study:
         kinematic_tol=STUDIES["work_precision"]["fem_kinematic_tol"],
         grid_spacing=STUDIES["work_precision"]["fem_grid_spacing"],
         steady_tol=STUDIES["work_precision"]["ads_steady_tol"],
+        code=script_code("run_fem_work_precision_study.py"),
     log:
         RESULTS + "/studies/logs/run_fem_work_precision_study.log",
     benchmark:
@@ -91,14 +89,13 @@ rule run_fem_work_precision_study:
 rule run_stability_map_part:
     message:
         "Stability map, {wildcards.part} cases"
-    input:
-        code=package_code("ads", "fem", "flows", "studies"),
     output:
         table=RESULTS + "/studies/stability_{part}.csv",
         record=RESULTS + "/studies/stability_{part}.yaml",
     params:
         part=lambda w: w.part,
         options=lambda w: STUDIES["stability"][w.part],
+        code=script_code("run_stability_map_part.py"),
     wildcard_constraints:
         part="ads|fem",
     log:
@@ -118,7 +115,6 @@ rule tabulate_stability_map:
         "Stability map table"
     input:
         parts=expand(RESULTS + "/studies/stability_{part}.csv", part=["ads", "fem"]),
-        code=package_code("studies"),
     output:
         table=report(
             RESULTS + "/tables/stability_map.csv",
@@ -126,6 +122,8 @@ rule tabulate_stability_map:
             category="Studies",
         ),
         record=RESULTS + "/tables/stability_map.yaml",
+    params:
+        code=script_code("run_stability_map.py"),
     log:
         RESULTS + "/studies/logs/tabulate_stability_map.log",
     threads: 1
@@ -142,7 +140,6 @@ rule plot_work_precision_study:
     input:
         ads=RESULTS + "/tables/work_precision_ads.csv",
         fem=RESULTS + "/tables/work_precision_fem.csv",
-        code=package_code("plotting"),
     output:
         png=report(
             RESULTS + "/figures/work_precision.png",
@@ -153,6 +150,7 @@ rule plot_work_precision_study:
         record=RESULTS + "/figures/work_precision.yaml",
     params:
         dpi=config["figures"]["dpi"],
+        code=script_code("plot_work_precision_study.py"),
     log:
         RESULTS + "/figures/logs/plot_work_precision_study.log",
     threads: 1
@@ -168,7 +166,6 @@ rule plot_stability_map:
         "Stability-map figure"
     input:
         table=RESULTS + "/tables/stability_map.csv",
-        code=package_code("plotting"),
     output:
         png=report(
             RESULTS + "/figures/stability_map.png",
@@ -179,6 +176,7 @@ rule plot_stability_map:
         record=RESULTS + "/figures/stability_map.yaml",
     params:
         dpi=config["figures"]["dpi"],
+        code=script_code("plot_stability_map.py"),
     log:
         RESULTS + "/figures/logs/plot_stability_map.log",
     threads: 1
