@@ -93,9 +93,7 @@ def test_seed_from_concentration_file_and_run_records_flow_checksum(drum, tmp_pa
     flow_path = io.write_netcdf(drum, tmp_path / "flow.nc")
     out = ads.run(flow_path, tmp_path / "c1.nc", diffusivity=D, percolation_length=S,
                   initial_fines=0.5, t_end=0.1)
-    import xarray as xr
-
-    with xr.open_dataset(out) as ds:
+    with io.open_dataset(out) as ds:
         assert ds.attrs["flow_sha256"] == metadata.sha256(flow_path)
         assert ds.attrs["flow_file"] == str(flow_path)
         last = ds["concentration_small"].values[-1]

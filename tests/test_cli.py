@@ -6,7 +6,6 @@ import sys
 
 import numpy as np
 import pytest
-import xarray as xr
 
 from granseg import io
 from granseg.flows import analytic
@@ -35,7 +34,7 @@ def test_ads_writes_contract_output(flow, tmp_path):
                 "--shear", "magnitude", "--steady-tol", "1e-12")
     assert r.returncode == 0, r.stderr
     assert "divergence before projection" in r.stderr
-    with xr.open_dataset(out) as ds:
+    with io.open_dataset(out) as ds:
         assert ds["concentration_small"].dtype == np.float64
         np.testing.assert_allclose(ds.time.values, [0.0, 0.05, 0.1])
         assert ds.attrs["shear"] == "magnitude" and ds.attrs["flow_file"] == str(flow)
@@ -45,7 +44,7 @@ def test_ads_writes_contract_output(flow, tmp_path):
                 "--steady-solver", "implicit")
     assert s.returncode == 0, s.stderr
     assert "implicit steady iteration" in s.stderr
-    with xr.open_dataset(tmp_path / "s.nc") as ds:
+    with io.open_dataset(tmp_path / "s.nc") as ds:
         assert ds.attrs["steady_solver"] == "implicit"
         assert ds.attrs["steady_final_rate_per_s"] <= 1e-4
 

@@ -86,9 +86,9 @@ def _ads_run(args) -> int:
         material_threshold=args.material_threshold, steady_solver=args.steady_solver,
     )
     if not args.quiet:
-        import xarray as xr
+        from .io import open_dataset
 
-        with xr.open_dataset(path) as ds:
+        with open_dataset(path) as ds:
             a = ds.attrs
             print(
                 f"ads: wrote {path}: scheme {a['scheme']}, {a['steps']} steps of dt = "

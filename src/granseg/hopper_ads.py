@@ -68,10 +68,10 @@ GEOMETRIES = ("axisymmetric", "planar")
 
 
 def open_flow(flow) -> xr.Dataset:
-    """The flow file ``flow`` (path or dataset) loaded into memory."""
+    """The flow file ``flow`` (path or dataset) loaded into memory, ``time`` in seconds."""
     if isinstance(flow, xr.Dataset):
         return flow
-    with xr.open_dataset(flow) as ds:
+    with io.open_dataset(flow) as ds:
         return ds.load()
 
 

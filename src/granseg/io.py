@@ -1,7 +1,9 @@
 """File contract between flow and ADS: reading, validating and writing NetCDF-4 (CF-1.11).
 
 The contract (``shared/contracts/flow-field.md`` in the project's documents, summarised in the
-README) fixes a regular grid of cell centres ``x``, ``y`` (m), optional ``time`` (s), bulk velocity
+README) fixes a regular grid of cell centres ``x``, ``y`` (m), optional ``time`` (s of model time;
+written as CF ``seconds since 0001-01-01 00:00:00``, a placeholder reference, and read as
+``s``, ``seconds since 0`` or that; :func:`open_dataset` keeps it in float seconds), bulk velocity
 ``velocity_x``, ``velocity_y`` (m s-1), ``material_fraction`` (0..1) and an optional ``outlet``
 mask.
 Global attributes ``geometry`` (planar | axisymmetric), ``gravity = "-y"`` and optional
@@ -30,7 +32,12 @@ from .errors import ContractError
 GEOMETRIES = ("planar", "axisymmetric")
 _LENGTH_UNITS = {"m", "meter", "meters", "metre", "metres"}
 _VELOCITY_UNITS = {"m s-1", "m/s", "m s^-1", "m.s-1", "m s**-1"}
-_TIME_UNITS = re.compile(r"^\s*(s|sec|second|seconds)(\s+since\s+0+(\.0*)?)?\s*$")
+#: Model time in seconds: ``s``, ``seconds since 0`` (earlier files) or ``seconds since
+#: 0001-01-01 00:00:00`` (:data:`granseg.metadata.TIME_UNITS`, what granseg writes).
+_TIME_UNITS = re.compile(
+    r"^\s*(s|sec|second|seconds)(\s+since\s+(0+(\.0*)?"
+    r"|0*1-0?1-0?1([ T]0?0:00(:00(\.0*)?)?)?(\s*(Z|UTC|[+-]0?0(:?00)?))?))?\s*$"
+)
 #: Relative tolerance for "uniformly spaced" coordinates.
 UNIFORM_RTOL = 1e-6
 
@@ -237,7 +244,12 @@ def check_coordinate(name: str, values: np.ndarray) -> float:
     return float(h)
 
 
-def _open(path: str | Path) -> xr.Dataset:
+def open_dataset(path: str | Path) -> xr.Dataset:
+    """Open a NetCDF file granseg wrote (or any contract file) with ``time`` as float seconds.
+
+    Times are not decoded to dates: the CF units ``seconds since <placeholder>`` stand for model
+    time since the start of the run, and every reader here works in seconds.
+    """
     path = Path(path)
     if not path.is_file():
         raise ContractError(f"file not found: {path}")
@@ -263,7 +275,7 @@ def _field(ds: xr.Dataset, name: str, has_time: bool, nt: int, path) -> np.ndarr
 def load_flow(path: str | Path) -> FlowField:
     """Read and validate a flow-field file; raise :class:`ContractError` with one line if bad."""
     path = Path(path)
-    with _open(path) as ds:
+    with open_dataset(path) as ds:
         for c in ("x", "y"):
             if c not in ds.variables:
                 raise ContractError(f"{path}: missing coordinate {c!r}")
@@ -299,7 +311,8 @@ def load_flow(path: str | Path) -> FlowField:
             units = str(tvar.attrs.get("units", "s"))
             if not _TIME_UNITS.match(units):
                 raise ContractError(
-                    f"{path}: time has units {units!r}; expected 's' or 'seconds since 0'"
+                    f"{path}: time has units {units!r}; expected 's', 'seconds since 0' or "
+                    f"{metadata.TIME_UNITS!r}"
                 )
             time = np.asarray(tvar.values, float)
             if time.size > 1:
@@ -349,7 +362,7 @@ def load_concentration(path: str | Path, x: np.ndarray, y: np.ndarray,
     Used to seed a run with a layered or partially mixed load. NaN marks no material.
     """
     path = Path(path)
-    with _open(path) as ds:
+    with open_dataset(path) as ds:
         if "concentration_small" not in ds.variables:
             raise ContractError(f"{path}: missing variable 'concentration_small'")
         for name, ref in (("x", x), ("y", y)):

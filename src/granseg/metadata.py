@@ -19,12 +19,29 @@ REFERENCES = (
     "element method and advection-diffusion-segregation equation model"
 )
 
+#: Reference of the model time axis. CF (4.4) wants time as ``<unit> since <reference>``; model
+#: time has no calendar date, so the reference is a placeholder standing for the start of the
+#: run: the stored values are seconds of model time. Year 1 of the proleptic Gregorian calendar
+#: exists in every CF reader (``since 0``, year 0, does not: xarray cannot decode it).
+TIME_REFERENCE = "0001-01-01 00:00:00"
+TIME_UNITS = f"seconds since {TIME_REFERENCE}"
+
 #: CF attributes by variable name.
+#:
+#: ``x``, ``y`` are plane Cartesian distances (m) in the lab frame. ``axis = X / Y`` without a
+#: standard name reads as longitude / latitude in CF (4.1, 4.2); ``projection_x_coordinate`` /
+#: ``projection_y_coordinate`` are CF's names for distances along the x / y axis of a plane
+#: (canonical unit m). No ``grid_mapping`` is given: the plane is not tied to the Earth.
 VARIABLES: dict[str, dict[str, str]] = {
     "x": {"units": "m", "long_name": "horizontal position (radius r when axisymmetric)",
-          "axis": "X"},
-    "y": {"units": "m", "long_name": "vertical position, gravity along -y", "axis": "Y"},
-    "time": {"units": "s", "long_name": "time", "axis": "T"},
+          "standard_name": "projection_x_coordinate", "axis": "X"},
+    "y": {"units": "m", "long_name": "vertical position, gravity along -y",
+          "standard_name": "projection_y_coordinate", "axis": "Y"},
+    "time": {"units": TIME_UNITS, "calendar": "proleptic_gregorian",
+             "units_metadata": "leap_seconds: none", "standard_name": "time",
+             "long_name": f"model time since the start of the run (reference {TIME_REFERENCE} "
+                          "is a placeholder, not a calendar date)",
+             "axis": "T"},
     "velocity_x": {"units": "m s-1", "long_name": "bulk velocity, x (radial) component"},
     "velocity_y": {"units": "m s-1", "long_name": "bulk velocity, y (vertical) component"},
     "material_fraction": {

@@ -8,17 +8,15 @@ first over the grid of S and D of rule hopper_order_sensitivity)."""
 import csv
 import json
 
-import xarray as xr
-
 from granseg import config, hopper_ads, io
 from granseg.plotting import hopper, save_figure
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 log = config.log_to(sm.log[0])
 p = sm.params
-with xr.open_dataset(sm.input.concentration) as ds:
+with io.open_dataset(sm.input.concentration) as ds:
     ds = ds.load()
-with xr.open_dataset(sm.input.tracer) as tr:
+with io.open_dataset(sm.input.tracer) as tr:
     tr = tr.load()
 seg = hopper_ads.discharge_samples(ds, p.sample_fraction)
 trs = hopper_ads.discharge_samples(tr, p.sample_fraction, initial_fines=1.0)
@@ -40,7 +38,7 @@ scalars, surf = hopper_ads.description_measures(sm.input.flow, ds, p.depth)
 measures.update(scalars)
 grid = None
 if p.grid_refine > 1:  # the same measures on the refined-grid run of the same prediction
-    with xr.open_dataset(sm.input.refined[0]) as fine:
+    with io.open_dataset(sm.input.refined[0]) as fine:
         fine = fine.load()
     grid, _ = hopper_ads.description_measures(
         hopper_ads.refine_flow(hopper_ads.open_flow(sm.input.flow), p.grid_refine), fine,

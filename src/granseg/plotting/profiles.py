@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from .. import io
 from ..errors import ContractError
 
 #: Columns of a reference centre-line file.
@@ -29,9 +30,7 @@ REFERENCE_COLUMNS = ("delta_over_R0", "c_small")
 def open_concentration(path: str | Path) -> xr.Dataset:
     """Open a concentration file (loaded into memory, file closed)."""
     path = Path(path)
-    if not path.is_file():
-        raise ContractError(f"file not found: {path}")
-    with xr.open_dataset(path, decode_times=False, engine="netcdf4") as ds:
+    with io.open_dataset(path) as ds:
         if "concentration_small" not in ds.variables:
             raise ContractError(f"{path}: missing variable 'concentration_small'")
         return ds.load()
