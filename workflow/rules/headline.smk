@@ -6,13 +6,13 @@ rule tabulate_headline_numbers:
         "Headline numbers of the run, with units and source files"
     input:
         summaries=headline_inputs(),
-        code=package_code("headline.py", "io.py", "config.py"),
     output:
         table=report(RESULTS + "/tables/headline.csv", caption="../report/headline.rst",
                      category="1 Headline numbers"),
         record=RESULTS + "/tables/headline.yaml",
     params:
         results=RESULTS,
+        code=script_code("tabulate_headline_numbers.py"),
     log:
         RESULTS + "/logs/tabulate_headline_numbers.log",
     threads: 1
