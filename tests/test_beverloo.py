@@ -53,18 +53,30 @@ def test_beverloo_figure_draws_each_study():
     assert np.allclose(ref.get_ydata(), 0.58 * RHO * np.sqrt(G) * a**2.5)
 
 
-def test_orifice_froude_is_one_for_the_free_fall_arch():
-    """W = rho pi/4 D0^2 sqrt(g D0) (free fall from an arch of height D0/2 over the whole
-    orifice) is Fr = 1; Beverloo's law at C = 0.58, k = 1.5 lies well below it."""
-    D0 = np.array([0.020, 0.025, 0.030])
-    w_arch = RHO * np.pi / 4 * D0**2 * np.sqrt(G * D0)
-    assert np.allclose(hopper.orifice_froude(w_arch, D0, RHO, G), 1.0, rtol=1e-12)
-    fr_bev = hopper.orifice_froude(_rates(0.58, 2.5, 1.5, D0), D0, RHO, G)
-    assert np.allclose(fr_bev, 0.58 * 4 / np.pi * (1 - 1.5 * D / D0) ** 2.5, rtol=1e-12)
-    assert np.all(fr_bev < 0.6)
-
-
 def test_beverloo_figure_draws_the_free_fall_arch():
     arch = fem_plots.beverloo_figure([_study()]).axes[0].lines[2]
     d0 = np.asarray(arch.get_xdata()) * 1e-3 + 1.5 * D
     assert np.allclose(arch.get_ydata(), RHO * np.sqrt(G) * np.pi / 4 * d0**2.5)
+
+
+def test_beverloo_figure_draws_the_correlations_panel():
+    """With the correlations recorded, panel (b) draws the model's Fr and each anchor, and
+    the rate ratio text."""
+    from granseg import discharge
+
+    D0 = [0.020, 0.025, 0.030]
+    studies = [_study(scene=s, half_angle_deg=a, orifice_froude=[f] * 3,
+                      flow_modes=[m] * 3,
+                      correlations_froude=discharge.correlations(a, D0, D, m == "mass"))
+               for s, a, f, m in (("hopper55", 55.0, 1.0, "funnel"), ("hopper15", 15.0, 1.4,
+                                                                       "mass"))]
+    fig = fem_plots.beverloo_figure(studies, discharge.compare_rates(studies))
+    ax = fig.axes[1]
+    labels = [ln.get_label() for ln in ax.lines]
+    assert "Johanson, mass flow (hopper15)" in labels
+    assert "Johanson, mass flow (hopper55)" not in labels
+    assert "Brown & Richards (hopper55)" in labels
+    assert np.allclose(ax.lines[0].get_ydata(), discharge.beverloo_froude(np.array(D0), D))
+    fem55 = next(ln for ln in ax.lines if ln.get_label().startswith("hopper55 FEM"))
+    assert np.allclose(fem55.get_ydata(), 1.0)
+    assert "W(15 deg) / W(55 deg)" in ax.texts[0].get_text()

@@ -178,6 +178,7 @@ rule plot_beverloo:
         png=report(RESULTS + "/figures/beverloo.png", caption="../report/beverloo.rst",
                    category="FEM flow"),
         pdf=RESULTS + "/figures/beverloo.pdf",
+        ratios=RESULTS + "/tables/discharge_rate_ratio.json",
         record=RESULTS + "/figures/beverloo.yaml",
     params:
         dpi=config["figures"]["dpi"],

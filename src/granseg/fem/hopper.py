@@ -44,7 +44,9 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import discharge
 from .. import io as gio
+from ..discharge import orifice_froude
 from ..errors import ConvergenceError, ParameterError
 from ..progress import report
 from . import export
@@ -60,6 +62,9 @@ from .hopper_mesh import (
 from .rheology import DruckerPrager, MuI
 
 SCENES = {"hopper55": (55.0, 0.105), "hopper15": (15.0, 0.210)}
+#: Flow-mode index (wall speed over axis speed, :func:`flow_mode_index`) above which a hopper is
+#: said to discharge in mass flow.
+MASS_FLOW_INDEX = 0.3
 ASSUMED = "outlet_diameter=0.025 m, no cylindrical section, conical fill to the stated fill height"
 
 
@@ -687,7 +692,7 @@ def summary(res: DischargeResult, scene: str | None = None) -> dict:
         "discharge_rate_kg_s": res.steady_rate(),
         "flow_mode_index": float(res.index[0]),
         "flow_mode_index_median": float(np.median(idx)) if idx.size else float("nan"),
-        "flow_mode": "mass" if res.index[0] > 0.3 else "funnel",
+        "flow_mode": "mass" if res.index[0] > MASS_FLOW_INDEX else "funnel",
         "jenike_critical_half_angle_deg": {
             str(d): jenike_critical_angle(cfg.wall_friction, d) for d in (25.0, 35.0, 50.0)
         },
@@ -879,17 +884,6 @@ def _fit_beverloo(D0, W, density, gravity, k, d):
     return float(n), float(np.exp(lnc)), c25
 
 
-def orifice_froude(W, D0, density, gravity):
-    """Mean orifice speed over the free-fall speed, Fr = W / (ρ π D0²/4 √(g D0)).
-
-    Fr = 1 is Hagen's free-fall arch at full bulk density: material falls freely from an arch
-    of height D0/2 (speed √(g D0)) across the whole orifice. Beverloo's C = 0.58 with k = 1.5
-    corresponds to Fr = 0.58 (4/π) (1 − k d/D0)^{5/2}, lower because the measured flow has an
-    empty annulus of width ~k d/2 and dilates at the orifice."""
-    D0 = np.asarray(D0, float)
-    return np.asarray(W, float) / (density * np.pi / 4 * D0**2 * np.sqrt(gravity * D0))
-
-
 def beverloo_study(cfg: HopperConfig, diameters=(0.020, 0.025, 0.030), *, k: float = 1.5,
                    discharged_fraction: float = 0.15, log=None, progress=None) -> dict:
     """Steady-phase discharge rates for several outlet diameters and the Beverloo fit.
@@ -899,10 +893,12 @@ def beverloo_study(cfg: HopperConfig, diameters=(0.020, 0.025, 0.030), *, k: flo
     stages. A stage after the opening that fails to converge ends that run at its last converged
     stage (``stages`` and ``end_reasons`` record it); a run needs one stage beyond the opening.
     Fits: W = C ρ √g (D0 − k d)^n with n free, C at n = 5/2, and the same with k = 0; the
-    orifice Froude number of each run and of Beverloo's law (:func:`orifice_froude`).
+    orifice Froude number of each run (:func:`granseg.discharge.orifice_froude`) beside the
+    correlations of :func:`granseg.discharge.correlations` (Beverloo with and without k d,
+    Rose & Tanaka, Brown & Richards, and Johanson where the run is in mass flow).
     ``progress`` (a :class:`granseg.progress.Progress`) hears each run as its part of the study.
     """
-    rates, walls, spread, stages, reasons = [], [], [], [], []
+    rates, walls, spread, stages, reasons, modes = [], [], [], [], [], []
     for i, D0 in enumerate(diameters):
         c = replace(cfg, outlet_diameter=float(D0), stop_mass_fraction=1 - discharged_fraction,
                     steady_window=(0.0, 1.0))
@@ -918,6 +914,7 @@ def beverloo_study(cfg: HopperConfig, diameters=(0.020, 0.025, 0.030), *, k: flo
         walls.append(r.wall_time_s)
         stages.append(len(r.rates))
         reasons.append(r.end_reason)
+        modes.append("mass" if r.index[0] > MASS_FLOW_INDEX else "funnel")
     n, c_fit, c25 = _fit_beverloo(diameters, rates, cfg.density, cfg.gravity, k,
                                   cfg.particle_diameter)
     n0, _, c0 = _fit_beverloo(diameters, rates, cfg.density, cfg.gravity, 0.0,
@@ -942,6 +939,11 @@ def beverloo_study(cfg: HopperConfig, diameters=(0.020, 0.025, 0.030), *, k: flo
         "fitted_exponent_k0": n0,
         "C_at_exponent_2.5_k0": c0,
         "beverloo_C_reference": 0.58,
+        "flow_modes": modes,
+        "correlations_froude": discharge.correlations(
+            cfg.half_angle_deg, diameters, cfg.particle_diameter,
+            mass_flow=all(m == "mass" for m in modes)),
+        "correlation_sources": discharge.SOURCES,
         "wall_time_s": walls,
         "stages": stages,
         "end_reasons": reasons,

@@ -165,13 +165,20 @@ def summary_rows(summary_path) -> list[dict]:
 SUMMARY_COLUMNS = [("quantity", "quantity"), ("value", "value"), ("unit", "unit")]
 
 
-def beverloo_figure(studies: list[dict]):
-    """Steady-phase FEM discharge rate W against ``D0 - k d`` for each hopper study (records of
-    :func:`granseg.fem.hopper.beverloo_study`), log-log, with Beverloo's law at C = 0.58 and its
-    ±30 % band (the acceptance band), Hagen's free-fall arch (mean orifice speed √(g D0) over
-    the whole orifice at bulk density, Fr = 1), and each study's fitted exponent, C at exponent
-    5/2 and orifice Froude number Fr = W / (ρ π D0²/4 √(g D0))."""
-    fig, ax = plt.subplots(figsize=(6.4, 4.4), constrained_layout=True)
+def beverloo_figure(studies: list[dict], ratios: list[dict] | None = None):
+    """(a) Steady-phase FEM discharge rate W against ``D0 - k d`` for each hopper study
+    (records of :func:`granseg.fem.hopper.beverloo_study`), log-log, with Beverloo's law at
+    C = 0.58 and its ±30 % band (the acceptance band), Hagen's free-fall arch (mean orifice speed
+    √(g D0) over the whole orifice at bulk density, Fr = 1), and each study's fitted exponent,
+    C at exponent 5/2 and orifice Froude number Fr = W / (ρ π D0²/4 √(g D0)).
+    (b) Fr of each study against D0 beside the correlations of
+    :func:`granseg.discharge.correlations` recorded in the study (Beverloo with and without
+    k d, Rose & Tanaka's band, Brown & Richards, Johanson in mass flow) and, with ``ratios``
+    (:func:`granseg.discharge.compare_rates`), the model's rate ratio against their range."""
+    with_fr = any("correlations_froude" in s for s in studies)
+    fig, axes = plt.subplots(1, 2 if with_fr else 1, figsize=(11.5 if with_fr else 6.4, 5.4),
+                             constrained_layout=True, squeeze=False)
+    ax = axes[0, 0]
     lo = hi = None
     for s in studies:
         a = np.asarray(s["outlet_diameters_m"]) - s["beverloo_k"] * s["particle_diameter_m"]
@@ -203,6 +210,50 @@ def beverloo_figure(studies: list[dict]):
         axis.set_minor_formatter(mticker.FormatStrFormatter("%g"))
     ax.set_xlabel("D0 - k d (mm)")
     ax.set_ylabel("steady discharge rate W (kg/s)")
-    ax.set_title("Hopper discharge rate against outlet size", fontsize=10)
-    ax.legend(fontsize=7, loc="upper left")
+    ax.set_title("(a) Hopper discharge rate against outlet size", fontsize=10)
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14))
+    if with_fr:
+        _froude_panel(axes[0, 1], studies, ratios or [])
     return fig
+
+
+def _froude_panel(ax, studies, ratios):
+    """Orifice Froude numbers of the studies and of the correlations: Beverloo's (no angle
+    dependence) in black over all outlets, the cone anchors in each hopper's colour."""
+    d_all = sorted({d for s in studies for d in s["outlet_diameters_m"]})
+    for key, ls, name in (("beverloo", "--", "Beverloo, k = 1.5 (flat bottom)"),
+                          ("beverloo_k0", "-.", "Beverloo, k = 0")):
+        vals = {d: v for s in studies for d, v in zip(s["outlet_diameters_m"],
+                                                      s["correlations_froude"][key],
+                                                      strict=True)}
+        ax.plot(np.asarray(d_all) * 1e3, [vals[d] for d in d_all], ls=ls, color="k", lw=1.0,
+                label=name)
+    for i, s in enumerate(studies):
+        colour = f"C{i}"
+        d0 = np.asarray(s["outlet_diameters_m"]) * 1e3
+        ax.plot(d0, s["orifice_froude"], "o-", color=colour,
+                label=f"{s['scene']} FEM ({s.get('half_angle_deg', '?'):g} deg, "
+                      f"{'/'.join(sorted(set(s.get('flow_modes', []))))} flow)")
+        corr = s["correlations_froude"]
+        ax.plot(d0, corr["brown_richards"], ls=":", color=colour, lw=1.4,
+                label=f"Brown & Richards ({s['scene']})")
+        if all(v is not None for v in corr["johanson"]):
+            ax.plot(d0, corr["johanson"], ls=(0, (5, 2, 1, 2)), color=colour, lw=1.2,
+                    label=f"Johanson, mass flow ({s['scene']})")
+        rt = np.asarray(corr["rose_tanaka"])
+        if np.any(rt[:, 1] > rt[:, 0]):
+            ax.fill_between(d0, rt[:, 0], rt[:, 1], color=colour, alpha=0.15,
+                            label=f"Rose & Tanaka ({s['scene']})")
+    ax.axhline(1.0, color="k", lw=0.8, ls=":")
+    lines = []
+    for r in ratios:
+        mr = r["model_ratio"]
+        lo, hi = r["correlations"]["range"]
+        lines.append(f"W({r['half_angles_deg'][0]:g} deg) / W({r['half_angles_deg'][1]:g} deg):"
+                     f" model {min(mr):.2f}-{max(mr):.2f}, correlations {lo:.2f}-{hi:.2f}")
+    if lines:
+        ax.text(0.02, 0.98, "\n".join(lines), transform=ax.transAxes, fontsize=7, va="top")
+    ax.set_xlabel("outlet diameter D0 (mm)")
+    ax.set_ylabel("orifice Froude number W / (rho pi D0^2/4 sqrt(g D0))")
+    ax.set_title("(b) Orifice Froude number against the correlations", fontsize=10)
+    ax.legend(fontsize=6, loc="center left", bbox_to_anchor=(1.0, 0.5))
