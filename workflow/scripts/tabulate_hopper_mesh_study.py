@@ -4,11 +4,13 @@ difference to the next finer level, wall time per level)."""
 from granseg import config, io
 from granseg.fem import hopper
 from granseg.plotting.fem import TABLE_01_FIELDS
+from granseg.progress import Progress
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 log = config.log_to(sm.log[0], verbose=sm.config.get("verbose", False))
 cfg = hopper.HopperConfig(**sm.params.hopper)
-study = hopper.mesh_study(cfg, sizes=tuple(sorted(sm.params.mesh_levels, reverse=True)))
+study = hopper.mesh_study(cfg, sizes=tuple(sorted(sm.params.mesh_levels, reverse=True)),
+                          progress=Progress(log.info))
 rows = []
 for r in study["levels"]:
     rows.append({"scene": sm.wildcards.scene, "element_size_m": r["mesh_size_m"],

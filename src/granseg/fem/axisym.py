@@ -203,6 +203,17 @@ class NewtonReport:
     state: np.ndarray | None = None  # the last iterate (kept for diagnosis after a failure)
     criterion: str = "residual"  # which criterion ended the iteration
     last_update: float = float("nan")  # relative size of the last rejected Newton correction
+    progress: object = None  # a granseg.progress.Progress hearing each iterate
+
+    def record(self, res: float, tol: float) -> None:
+        """Append a residual; report the way from the first residual down to ``tol`` (log
+        scale) as the fraction done."""
+        self.residuals.append(float(res))
+        if self.progress is not None:
+            r0 = self.residuals[0]
+            way = np.log(r0 / tol) if r0 > tol else 1.0
+            f = np.clip(np.log(r0 / max(res, 1e-300)) / way, 0.0, 1.0) if r0 > tol else 1.0
+            self.progress(float(f), f"Newton iterate {self.iterations}: residual {res:.2e}")
 
     @property
     def iterations(self) -> int:
@@ -500,7 +511,7 @@ class AxisymFlow:
         scale = max(scale, np.linalg.norm(T.T @ self.residual(self.zero_state(), False)[0]),
                     1e-300)
         res = np.linalg.norm(T.T @ Rf) / scale
-        rep.residuals.append(float(res))
+        rep.record(res, tol)
         dtau = None  # None: Newton with line search; a number: pseudo-time step (s)
         mass = None
         it = 0
@@ -558,7 +569,7 @@ class AxisymFlow:
             rep.state = x
             Rf, J = self.residual(x)
             res = np.linalg.norm(T.T @ Rf) / scale
-            rep.residuals.append(float(res))
+            rep.record(res, tol)
         if res < tol:
             return x, rep
         raise ConvergenceError(

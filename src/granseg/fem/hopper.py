@@ -48,7 +48,7 @@ from .. import discharge
 from .. import io as gio
 from ..discharge import orifice_froude
 from ..errors import ConvergenceError, ParameterError
-from ..progress import report
+from ..progress import members, report
 from . import export
 from .axisym import AxisymFlow, NewtonReport
 from .hopper_mesh import (
@@ -205,10 +205,12 @@ def _continuation_levels(lam_final: float) -> list[float]:
     return [lv for lv in levels if lv >= lam_final]
 
 
-def solve_stage(cfg: HopperConfig, mesh, x0=None, *, closed=False, history=None):
+def solve_stage(cfg: HopperConfig, mesh, x0=None, *, closed=False, history=None,
+                progress=None):
     """Steady flow on ``mesh`` at the configured regularisation.
 
     Tries Newton from ``x0`` directly; if that fails, continues in λ from 1 1/s down.
+    ``progress`` (a :class:`granseg.progress.Progress`) hears the direct attempt's iterates.
 
     Returns
     -------
@@ -226,7 +228,9 @@ def solve_stage(cfg: HopperConfig, mesh, x0=None, *, closed=False, history=None)
     failures = []
     try:
         flow = _flow(cfg, mesh, closed=closed)
-        x, rep = flow.solve(x0, tol=cfg.newton_tol, maxiter=min(25, cfg.newton_maxiter))
+        x, rep = flow.solve(x0, tol=cfg.newton_tol, maxiter=min(25, cfg.newton_maxiter),
+                            report=NewtonReport(progress=progress))
+        report(progress, 1.0, f"converged in {rep.iterations} Newton iterations")
         return flow, x, rep.iterations
     except ConvergenceError as exc:
         failures.append(str(exc))
@@ -262,13 +266,16 @@ def solve_stage(cfg: HopperConfig, mesh, x0=None, *, closed=False, history=None)
         x, lam_ok = xn, lam
         levels.pop(0)
         its += rep.iterations
+        report(progress, 1.0 if not levels else 0.0, f"continuation at regularisation "
+               f"{lam:.3g} 1/s converged in {rep.iterations} Newton iterations", force=True)
     if history is not None:
         history.append(failures[0])
     return flow, x, its
 
 
-def open_outlet_state(cfg: HopperConfig, mesh=None):
-    """Settle with the outlet closed, then open it: the flow of the full vessel.
+def open_outlet_state(cfg: HopperConfig, mesh=None, progress=None):
+    """Settle with the outlet closed, then open it: the flow of the full vessel (``progress``:
+    a :class:`granseg.progress.Progress` hearing both solves as halves of the work).
 
     Returns
     -------
@@ -279,10 +286,11 @@ def open_outlet_state(cfg: HopperConfig, mesh=None):
     """
     if mesh is None:
         mesh = hopper_mesh(cfg.geometry, cfg.mesh_size, outlet_refine=cfg.outlet_refine)
-    flow_c, x, _ = solve_stage(cfg, mesh, closed=True)
+    settling, opening = members(progress, [1, 1], ["settling", "outlet open"])
+    flow_c, x, _ = solve_stage(cfg, mesh, closed=True, progress=settling)
     settle = float(np.max(np.abs(flow_c.split(x)[0])))
     flow = _flow(cfg, mesh)
-    flow, x, _ = solve_stage(cfg, mesh, flow.project(x))
+    flow, x, _ = solve_stage(cfg, mesh, flow.project(x), progress=opening)
     return flow, x, settle
 
 
@@ -950,18 +958,22 @@ def beverloo_study(cfg: HopperConfig, diameters=(0.020, 0.025, 0.030), *, k: flo
     }
 
 
-def mesh_study(cfg: HopperConfig, sizes=(0.008, 0.0057, 0.004), *, n_points: int = 10) -> dict:
+def mesh_study(cfg: HopperConfig, sizes=(0.008, 0.0057, 0.004), *, n_points: int = 10,
+               progress=None) -> dict:
     """Table 1 hopper row: the open-outlet flow on successively finer meshes.
 
     For each level: element count, wall time of the settle + open-outlet solve, the downward speed
     at ``n_points`` points across the orifice, and the mean relative difference of those speeds to
-    the next finer level (the paper's "averaged velocity difference").
+    the next finer level (the paper's "averaged velocity difference"). ``progress`` (a
+    :class:`granseg.progress.Progress`) hears each level, weighted by its element count.
     """
     levels = []
-    for h in sizes:
+    parts = members(progress, [h**-2 for h in sizes],
+                    [f"level {i + 1} of {len(sizes)}, h = {h:g} m" for i, h in enumerate(sizes)])
+    for h, part in zip(sizes, parts, strict=True):
         c = replace(cfg, mesh_size=float(h))
         t0 = time.perf_counter()
-        flow2, x, _ = open_outlet_state(c)
+        flow2, x, _ = open_outlet_state(c, progress=part)
         mesh = flow2.mesh
         wall = time.perf_counter() - t0
         r, v = outlet_profile(c, flow2, x, n_points)
