@@ -37,10 +37,10 @@ def test_bounds_check_is_quiet_within_the_limit():
 
 
 def test_non_finite_state_within_the_limit_blames_the_input():
-    """A non-finite coefficient (here the diffusive conductances) gives a non-finite state;
-    the step being within the limit, the message points at the input."""
+    """A non-finite coefficient (here the face volume fluxes of the flow) gives a non-finite
+    state; the step being within the limit, the message points at the input."""
     stepper, c, _ = _stepper()
-    stepper.Kx[...] = np.nan
+    stepper.p.Fx[...] = np.nan
     with pytest.raises(StabilityError, match="non-finite concentration.*cause is the input"):
         for _ in march(stepper, c, t0=0.0, t_end=0.1, dt=0.5 * stepper.dt_limit, stops=[]):
             pass

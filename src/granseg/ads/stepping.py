@@ -119,9 +119,7 @@ class FVStepper:
         self.invm = np.where(p.active, 1.0 / g.V, 0.0)
         self.zero_sink = np.zeros(g.shape)
         self.no_sink = np.zeros((0, 0))
-        self.c1 = np.empty(g.shape)
-        self.dq = np.empty(g.shape)
-        self.c0 = np.empty(g.shape)
+        self._fused_setup(ox, oy)
         a, b = (1.0, 2.0) if scheme.order == 2 else (0.5, 1.0)
         dts = []
         if p.parts is not None:  # transient: the fluxes of every interval, at both ends
@@ -147,6 +145,29 @@ class FVStepper:
             f"dt <= {ssp} V / ({a:g} sum|F| + sum D A/h + {b:g} max S|gamma| A)"
         )
 
+    def _fused_setup(self, ox: np.ndarray, oy: np.ndarray) -> None:
+        """Compact data and work buffers of :func:`kernels.fv_step_fused`, allocated once."""
+        p, g = self.p, self.p.grid
+        ny, nx = g.shape
+        self.ox8, self.oy8 = ox.astype(np.uint8), oy.astype(np.uint8)
+        # the cell volume and the face areas vary with the column only (both geometries), so
+        # one row of 1/V and of D A / h serves every row (the kernel applies the open masks)
+        self.invv = np.ascontiguousarray(1.0 / g.V[0])
+        if p.Dc is None:
+            self.kx = np.ascontiguousarray((p.D * g.Ax / g.dx)[:1])
+            self.ky = np.ascontiguousarray((p.D * g.Ay / g.dy)[:1])
+        else:
+            self.kx, self.ky = self.Kx, self.Ky
+        self.w = np.zeros(g.shape)
+        self.sx = np.zeros(nx)
+        self.sy = np.zeros((2, nx))
+        self.fb = np.zeros(nx + 1)
+        self.dqx = np.zeros((2, nx))
+        self.fyrow = np.zeros((2, nx))
+        self.frow = np.zeros((3, nx + 1))
+        #: ``(min, max)`` of the material concentrations after the last step
+        self.last_bounds = None
+
     def conductances(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Diffusive face conductances ``(Kx, Ky)`` at time ``t`` (linear between samples)."""
         if self.Kx_t is None:
@@ -156,12 +177,16 @@ class FVStepper:
     def step(self, c: np.ndarray, t: float, dt: float) -> float:
         p = self.p
         tm = t + 0.5 * dt  # coefficients frozen at the midpoint keep SSPRK(s,2) second order
-        Fx, Fy, Wy = p.at(p.Fx, tm), p.at(p.Fy, tm), p.at(self.Wy, tm)
-        return kernels.fv_step(
-            c, self.invm, self.act, Fx, self.Kx, Fy, self.Ky, Wy, self.no_sink,
+        # the bracketing samples and the weight go to the kernel, which interpolates row by row
+        k0, k1, a = p.weights(tm)
+        rate, lo, hi = kernels.fv_step_fused(
+            c, self.w, self.act, self.ox8, self.oy8, p.Fx[k0], p.Fx[k1], p.Fy[k0], p.Fy[k1],
+            self.Wy[k0], self.Wy[k1], a, self.kx, self.ky, self.invv,
             p.grid.periodic_x, self.scheme.order, self.scheme.lim, dt, self.scheme.stages,
-            self.c1, self.dq, self.c0,
+            self.sx, self.sy, self.fb, self.dqx, self.fyrow, self.frow,
         )
+        self.last_bounds = (lo, hi)
+        return rate
 
 
 class FVVariableStepper(FVStepper):
