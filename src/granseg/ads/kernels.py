@@ -299,178 +299,216 @@ def _xflux(cl, cr, sl, sr, F, K):
 
 
 @njit(cache=True, error_model="numpy")
-def _fv_pass(cin, out, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, Kx, Ky, invv,
-             periodic, order, lim, h, mode, a, sx, sy, fb, dqx, fy, frow):
-    """One forward-Euler stage ``cin + h L(cin) / V`` on the material cells in a single pass
-    over the rows: limited slopes once per cell and direction, every face flux (advective,
-    diffusive, percolation) once per face, from the same face values.
+def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, Kx, Ky, invv,
+            periodic, order, lim, h, mode, a, sx, sy, fb, dqx, fy, frow):
+    """Row step ``i`` (0 <= i <= ny) of one forward-Euler stage ``cin + h L(cin) / V`` on the
+    material cells: the limited slopes of row ``i`` (once per cell and direction), the fluxes
+    of its x-faces and of y-face ``i`` (each once, advective, diffusive and percolation from the
+    same face values), then the update of row ``i - 1``, whose fluxes are then all known.
 
-    Row ``k`` of ``out`` is written after the last read of row ``k`` of ``cin``, so ``out`` may
-    be ``cin``. ``mode`` 0: a stage, ``out = cin + h L / V``; 1: the last SSPRK(s,2) stage,
-    ``out = a out + (1 - a) (cin + h L / V)`` (``out`` holds the state at the start of the
-    step); 2: forward Euler in place. Modes 1 and 2 return ``(max |new - old|, min new,
-    max new)`` over material cells. Face data are ``(1 - wt) F0 + wt F1`` (``F0`` itself when
-    ``wt = 0``), interpolated row by row into ``frow``; ``Kx`` / ``Ky`` hold one row (the same
-    for every row of faces; applied on open faces only) or one row per row of faces. ``sx``,
-    ``sy`` (2 rows), ``fb`` (nx + 1), ``dqx``, ``fy`` (2 rows each) are work rows; ``sx`` must
-    be zero for ``order = 1``. The fluxes of a cell are summed in the order left, right, bottom,
-    top face with the arithmetic of :func:`fv_rhs` and the update of :func:`fv_step`, so the
-    result is the same to the last bit.
+    Row ``k`` of the input is ``cin[k & mi]`` and of the output ``out[k & mo]`` (``mi``, ``mo``:
+    -1 for whole arrays, ``2^n - 1`` for rings of ``2^n`` rows). Row step ``i`` reads input
+    rows ``i - 1 .. i + 1`` and writes output row ``i - 1``, so ``out`` may be ``cin`` when
+    the rows are stepped in order. ``mode`` 0: a stage, ``out = cin + h L / V``; 1: the last
+    SSPRK(s,2) stage, ``out = a out + (1 - a) (cin + h L / V)`` (``out`` holding the state at
+    the start of the step); 2: forward Euler in place. Modes 1 and 2 return ``(max |new - old|,
+    min new, max new)`` over the material cells of the row. Face data are ``(1 - wt) F0 +
+    wt F1`` (``F0`` itself when ``wt = 0``), interpolated row by row into ``frow``; ``Kx`` /
+    ``Ky`` hold one row (the same for every row of faces; applied on open faces only) or one
+    row per row of faces. ``sy``, ``dqx``, ``fy`` (2 rows each) carry a stage's rows from one
+    row step to the next; ``sx``, ``fb`` (nx + 1) are scratch, and ``sx`` must be zero for
+    ``order = 1``. The fluxes of a cell are summed in the order left, right, bottom, top face
+    with the arithmetic of :func:`fv_rhs` and the update of :func:`fv_step`, so the result is
+    the same to the last bit.
 
     Inner loops run over whole rows from a constant start (indices known to be non-negative,
     so no wrap-around checks) and select instead of branching, which lets them vectorise.
     """
-    ny, nx = cin.shape
+    ny, nx = act.shape
     kxi = 1 if Kx.shape[0] > 1 else 0
     kyi = 1 if Ky.shape[0] > 1 else 0
     rate = 0.0
     cmin = np.inf
     cmax = -np.inf
     fxr, fyr, wyr = frow[0], frow[1], frow[2]
-    for i in range(ny + 1):
-        r = i & 1
-        if i < ny:
-            ci = cin[i]
-            ai = act[i]
-            if order == 2:
-                # y-slopes of row i, shared by the bottom and the top face of each cell
-                syr = sy[r]
-                if 1 <= i < ny - 1:
-                    cd = cin[i - 1]
-                    cu = cin[i + 1]
-                    ad = act[i - 1]
-                    au = act[i + 1]
-                    for j in range(nx):
-                        s = _limit(ci[j] - cd[j], cu[j] - ci[j], lim)
-                        syr[j] = s if (ad[j] & au[j] & ai[j]) != 0 else 0.0
+    r = i & 1
+    if i < ny:
+        ci = cin[i & mi]
+        ai = act[i]
+        if order == 2:
+            # y-slopes of row i, shared by the bottom and the top face of each cell
+            syr = sy[r]
+            if 1 <= i < ny - 1:
+                cd = cin[(i - 1) & mi]
+                cu = cin[(i + 1) & mi]
+                ad = act[i - 1]
+                au = act[i + 1]
+                for j in range(nx):
+                    s = _limit(ci[j] - cd[j], cu[j] - ci[j], lim)
+                    syr[j] = s if (ad[j] & au[j] & ai[j]) != 0 else 0.0
+            else:
+                for j in range(nx):
+                    syr[j] = 0.0
+            for j in range(1, nx - 1):
+                s = _limit(ci[j] - ci[j - 1], ci[j + 1] - ci[j], lim)
+                sx[j] = s if (ai[j - 1] & ai[j + 1] & ai[j]) != 0 else 0.0
+            for j in (0, nx - 1):
+                jm = j - 1 if j > 0 else nx - 1
+                jp = j + 1 if j < nx - 1 else 0
+                inner = periodic or (0 < j < nx - 1)
+                if inner and ai[j] != 0 and ai[jm] != 0 and ai[jp] != 0:
+                    sx[j] = _limit(ci[j] - ci[jm], ci[jp] - ci[j], lim)
                 else:
-                    for j in range(nx):
-                        syr[j] = 0.0
-                for j in range(1, nx - 1):
-                    s = _limit(ci[j] - ci[j - 1], ci[j + 1] - ci[j], lim)
-                    sx[j] = s if (ai[j - 1] & ai[j + 1] & ai[j]) != 0 else 0.0
-                for j in (0, nx - 1):
-                    jm = j - 1 if j > 0 else nx - 1
-                    jp = j + 1 if j < nx - 1 else 0
-                    inner = periodic or (0 < j < nx - 1)
-                    if inner and ai[j] != 0 and ai[jm] != 0 and ai[jp] != 0:
-                        sx[j] = _limit(ci[j] - ci[jm], ci[jp] - ci[j], lim)
-                    else:
-                        sx[j] = 0.0
-            if wt == 0.0:
-                fxi = Fx0[i]
-            else:
-                fa = Fx0[i]
-                fc = Fx1[i]
-                for j in range(nx + 1):
-                    fxr[j] = (1.0 - wt) * fa[j] + wt * fc[j]
-                fxi = fxr
-            kx = Kx[i * kxi]
-            oxi = ox[i]
-            # x-face j lies between cells j - 1 and j
-            for j in range(1, nx):
-                f = _xflux(ci[j - 1], ci[j], sx[j - 1], sx[j], fxi[j], kx[j])
-                fb[j] = f if oxi[j] != 0 else 0.0
-            f = 0.0
-            if periodic and oxi[0] != 0:
-                f = _xflux(ci[nx - 1], ci[0], sx[nx - 1], sx[0], fxi[0], kx[0])
-            fb[0] = f
-            fb[nx] = f
-            dq = dqx[r]
+                    sx[j] = 0.0
+        if wt == 0.0:
+            fxi = Fx0[i]
+        else:
+            fa = Fx0[i]
+            fc = Fx1[i]
+            for j in range(nx + 1):
+                fxr[j] = (1.0 - wt) * fa[j] + wt * fc[j]
+            fxi = fxr
+        kx = Kx[i * kxi]
+        oxi = ox[i]
+        # x-face j lies between cells j - 1 and j
+        for j in range(1, nx):
+            f = _xflux(ci[j - 1], ci[j], sx[j - 1], sx[j], fxi[j], kx[j])
+            fb[j] = f if oxi[j] != 0 else 0.0
+        f = 0.0
+        if periodic and oxi[0] != 0:
+            f = _xflux(ci[nx - 1], ci[0], sx[nx - 1], sx[0], fxi[0], kx[0])
+        fb[0] = f
+        fb[nx] = f
+        dq = dqx[r]
+        for j in range(nx):
+            dq[j] = fb[j] - fb[j + 1]
+    fyi = fy[r]
+    if 1 <= i < ny:
+        # y-face i lies between rows i - 1 (below) and i (above)
+        if wt == 0.0:
+            Fi = Fy0[i]
+            Wi = Wy0[i]
+        else:
+            fa = Fy0[i]
+            fc = Fy1[i]
+            wa = Wy0[i]
+            wc = Wy1[i]
             for j in range(nx):
-                dq[j] = fb[j] - fb[j + 1]
-        fyi = fy[r]
-        if 1 <= i < ny:
-            # y-face i lies between rows i - 1 (below) and i (above)
-            if wt == 0.0:
-                Fi = Fy0[i]
-                Wi = Wy0[i]
-            else:
-                fa = Fy0[i]
-                fc = Fy1[i]
-                wa = Wy0[i]
-                wc = Wy1[i]
-                for j in range(nx):
-                    fyr[j] = (1.0 - wt) * fa[j] + wt * fc[j]
-                    wyr[j] = (1.0 - wt) * wa[j] + wt * wc[j]
-                Fi = fyr
-                Wi = wyr
-            ky = Ky[i * kyi]
-            oyi = oy[i]
-            cbr = cin[i - 1]
-            car = ci
-            sb = sy[1 - r]
-            sa = sy[r]
+                fyr[j] = (1.0 - wt) * fa[j] + wt * fc[j]
+                wyr[j] = (1.0 - wt) * wa[j] + wt * wc[j]
+            Fi = fyr
+            Wi = wyr
+        ky = Ky[i * kyi]
+        oyi = oy[i]
+        cbr = cin[(i - 1) & mi]
+        car = ci
+        sb = sy[1 - r]
+        sa = sy[r]
+        for j in range(nx):
+            F = Fi[j]
+            W = Wi[j]
+            cb = cbr[j]
+            ca = car[j]
+            cbf = cb + 0.5 * sb[j] if order == 2 else cb
+            caf = ca - 0.5 * sa[j] if order == 2 else ca
+            cf = cbf if F > 0.0 else caf
+            perc = W * caf * (1.0 - cbf) if W > 0.0 else 0.0
+            f = F * cf - ky[j] * (ca - cb) - perc
+            fyi[j] = f if oyi[j] != 0 else 0.0
+    if i >= 1:
+        # row k = i - 1 has all its fluxes: update it
+        k = i - 1
+        ck = cin[k & mi]
+        ok = out[k & mo]
+        ak = act[k]
+        dk = dqx[1 - r]
+        fbot = fy[1 - r]
+        bot = k >= 1
+        top = k + 1 < ny
+        if mode == 0:
             for j in range(nx):
-                F = Fi[j]
-                W = Wi[j]
-                cb = cbr[j]
-                ca = car[j]
-                cbf = cb + 0.5 * sb[j] if order == 2 else cb
-                caf = ca - 0.5 * sa[j] if order == 2 else ca
-                cf = cbf if F > 0.0 else caf
-                perc = W * caf * (1.0 - cbf) if W > 0.0 else 0.0
-                f = F * cf - ky[j] * (ca - cb) - perc
-                fyi[j] = f if oyi[j] != 0 else 0.0
-        if i >= 1:
-            # row k = i - 1 has all its fluxes: update it
-            k = i - 1
-            ck = cin[k]
-            ok = out[k]
-            ak = act[k]
-            dk = dqx[1 - r]
-            fbot = fy[1 - r]
-            bot = k >= 1
-            top = k + 1 < ny
-            if mode == 0:
-                for j in range(nx):
-                    d = dk[j]
-                    if bot:
-                        d = d + fbot[j]
-                    if top:
-                        d = d - fyi[j]
-                    new = ck[j] + h * d * invv[j]
-                    ok[j] = new if ak[j] != 0 else ok[j]
-            else:
-                for j in range(nx):
-                    if ak[j] == 0:
-                        continue
-                    d = dk[j]
-                    if bot:
-                        d = d + fbot[j]
-                    if top:
-                        d = d - fyi[j]
-                    new = ck[j] + h * d * invv[j]
-                    if mode == 1:
-                        new = a * ok[j] + (1.0 - a) * new
-                    dd = abs(new - ok[j])
-                    if not dd <= rate:  # also catches NaN
-                        rate = dd
-                    cmin = min(cmin, new)
-                    cmax = max(cmax, new)
-                    ok[j] = new
+                d = dk[j]
+                if bot:
+                    d = d + fbot[j]
+                if top:
+                    d = d - fyi[j]
+                new = ck[j] + h * d * invv[j]
+                ok[j] = new if ak[j] != 0 else ok[j]
+        else:
+            for j in range(nx):
+                if ak[j] == 0:
+                    continue
+                d = dk[j]
+                if bot:
+                    d = d + fbot[j]
+                if top:
+                    d = d - fyi[j]
+                new = ck[j] + h * d * invv[j]
+                if mode == 1:
+                    new = a * ok[j] + (1.0 - a) * new
+                dd = abs(new - ok[j])
+                if not dd <= rate:  # also catches NaN
+                    rate = dd
+                cmin = min(cmin, new)
+                cmax = max(cmax, new)
+                ok[j] = new
     return rate, cmin, cmax
 
 
-@njit(cache=True, error_model="numpy")
-def fv_step_fused(c, w, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, Kx, Ky, invv,
-                  periodic, order, lim, dt, stages, sx, sy, fb, dqx, fy, frow):
-    """:func:`fv_step` in ``stages`` fused passes (:func:`_fv_pass`), one stage buffer ``w``.
+#: Rows of the ring buffers that carry a stage's output to the next stage (a power of two;
+#: the next stage, two rows behind, reads the last three rows written)
+RING = 4
 
-    Returns ``(max |c_new - c_old| / dt, min c_new, max c_new)`` over material cells (1/s, 1, 1).
+
+@njit(cache=True, error_model="numpy")
+def fv_step_fused(c, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, Kx, Ky, invv,
+                  periodic, order, lim, dt, stages, sx, sy, fb, dqx, fy, frow):
+    """:func:`fv_step` (forward Euler or SSPRK(s,2)) as one sweep over the rows.
+
+    The stages run as a wavefront: stage ``s`` steps row ``i - 2 s`` (:func:`_fv_row`) right
+    after stage ``s - 1`` has produced the rows it reads, and hands its rows to stage ``s + 1``
+    through ``rings[s]`` (:data:`RING` rows), so the face data are read from memory once per
+    step and the intermediate stages never leave the cache. ``sy``, ``dqx``, ``fy`` hold two
+    rows per stage ``(stages, 2, nx)``; ``rings`` is ``(stages - 1, RING, nx)``. Returns
+    ``(max |c_new - c_old| / dt, min c_new, max c_new)`` over material cells (1/s, 1, 1).
     """
+    ny, nx = c.shape
     if stages == 1:
-        rate, lo_c, hi_c = _fv_pass(c, c, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, Kx, Ky,
-                                    invv, periodic, order, lim, dt, 2, 0.0, sx, sy, fb, dqx, fy,
-                                    frow)
-        return rate / dt, lo_c, hi_c
+        rate = 0.0
+        lo = np.inf
+        hi = -np.inf
+        for i in range(ny + 1):
+            d, a0, a1 = _fv_row(i, c, -1, c, -1, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt,
+                                Kx, Ky, invv, periodic, order, lim, dt, 2, 0.0, sx, sy[0], fb,
+                                dqx[0], fy[0], frow)
+            if not d <= rate:
+                rate = d
+            lo = min(lo, a0)
+            hi = max(hi, a1)
+        return rate / dt, lo, hi
     h = dt / (stages - 1)
-    _fv_pass(c, w, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, Kx, Ky, invv,
-             periodic, order, lim, h, 0, 0.0, sx, sy, fb, dqx, fy, frow)
-    for _ in range(stages - 2):
-        _fv_pass(w, w, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, Kx, Ky, invv,
-                 periodic, order, lim, h, 0, 0.0, sx, sy, fb, dqx, fy, frow)
-    rate, lo_c, hi_c = _fv_pass(w, c, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, Kx, Ky,
-                                invv, periodic, order, lim, h, 1, 1.0 / stages, sx, sy, fb,
-                                dqx, fy, frow)
-    return rate / dt, lo_c, hi_c
+    m = RING - 1
+    a = 1.0 / stages
+    rate = 0.0
+    lo = np.inf
+    hi = -np.inf
+    for it in range(ny + 1 + 2 * (stages - 1)):
+        for s in range(stages):
+            i = it - 2 * s
+            if i < 0 or i > ny:
+                continue
+            cin = c if s == 0 else rings[s - 1]
+            mi = -1 if s == 0 else m
+            if s < stages - 1:
+                _fv_row(i, cin, mi, rings[s], m, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt,
+                        Kx, Ky, invv, periodic, order, lim, h, 0, 0.0, sx, sy[s], fb, dqx[s],
+                        fy[s], frow)
+            else:
+                d, a0, a1 = _fv_row(i, cin, mi, c, -1, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0,
+                                    Wy1, wt, Kx, Ky, invv, periodic, order, lim, h, 1, a, sx,
+                                    sy[s], fb, dqx[s], fy[s], frow)
+                if not d <= rate:  # also catches NaN
+                    rate = d
+                lo = min(lo, a0)
+                hi = max(hi, a1)
+    return rate / dt, lo, hi

@@ -158,12 +158,13 @@ class FVStepper:
             self.ky = np.ascontiguousarray((p.D * g.Ay / g.dy)[:1])
         else:
             self.kx, self.ky = self.Kx, self.Ky
-        self.w = np.zeros(g.shape)
+        s = self.scheme.stages
+        self.rings = np.zeros((max(s - 1, 1), kernels.RING, nx))
         self.sx = np.zeros(nx)
-        self.sy = np.zeros((2, nx))
+        self.sy = np.zeros((s, 2, nx))
         self.fb = np.zeros(nx + 1)
-        self.dqx = np.zeros((2, nx))
-        self.fyrow = np.zeros((2, nx))
+        self.dqx = np.zeros((s, 2, nx))
+        self.fyrow = np.zeros((s, 2, nx))
         self.frow = np.zeros((3, nx + 1))
         #: ``(min, max)`` of the material concentrations after the last step
         self.last_bounds = None
@@ -180,7 +181,7 @@ class FVStepper:
         # the bracketing samples and the weight go to the kernel, which interpolates row by row
         k0, k1, a = p.weights(tm)
         rate, lo, hi = kernels.fv_step_fused(
-            c, self.w, self.act, self.ox8, self.oy8, p.Fx[k0], p.Fx[k1], p.Fy[k0], p.Fy[k1],
+            c, self.rings, self.act, self.ox8, self.oy8, p.Fx[k0], p.Fx[k1], p.Fy[k0], p.Fy[k1],
             self.Wy[k0], self.Wy[k1], a, self.kx, self.ky, self.invv,
             p.grid.periodic_x, self.scheme.order, self.scheme.lim, dt, self.scheme.stages,
             self.sx, self.sy, self.fb, self.dqx, self.fyrow, self.frow,
@@ -492,7 +493,9 @@ def march(stepper, c: np.ndarray, *, t0: float, t_end: float, dt: float, stops):
                 + _likely_cause(stepper, h)
             )
         if check:
-            lo, hi = float(c.min()), float(c.max())
+            # a stepper that reports the bounds of its material cells saves two passes over c
+            b = getattr(stepper, "last_bounds", None)
+            lo, hi = (float(c.min()), float(c.max())) if b is None else b
             if lo < -BOUNDS_TOL or hi > 1 + BOUNDS_TOL:
                 raise StabilityError(
                     f"concentration left [0, 1] (min {lo:.3g}, max {hi:.3g}) at t={t:.6g} s "
