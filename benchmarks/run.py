@@ -1,17 +1,28 @@
 """ADS benchmark: throughput of the schemes side by side and the drum steady-state wall time.
 
 Runs in one process on one field (the thin-layer lens drum, R = 75 mm, delta0 = 14.8 mm,
-omega = 0.75 rad/s, on an N x N grid over the disk): for the default scheme, the paper's scheme
-compiled with numba and the paper's scheme in plain NumPy it measures wall time per step,
-material-cell updates per second and simulated seconds per wall second, then the wall time of a
-default-scheme run from a well-mixed load (c0 = 0.5, D = 16.1 mm^2/s, S = 0.29 mm) until
-``max |dc/dt|`` falls below each of the tolerances ``steady_tol`` (1e-2 then 1e-3 1/s by
+omega = 0.75 rad/s, on an N x N grid over the disk): for the default scheme, its two-stage
+variant, the paper's scheme compiled with numba and the paper's scheme in plain NumPy it measures
+wall and CPU time per step, material-cell updates per second and simulated seconds per wall
+second, and the ratio of the time per step to a memory-bandwidth bound measured in the same run
+(the time of one streaming pass that reads and writes as many bytes as the scheme's step must:
+its state, face or node coefficients and masks read once, its state written once). Then the wall
+time of a default-scheme run from a well-mixed load (c0 = 0.5, D = 16.1 mm^2/s, S = 0.29 mm)
+until ``max |dc/dt|`` falls below each of the tolerances ``steady_tol`` (1e-2 then 1e-3 1/s by
 default; cumulative times), and the wall time of the implicit steady solver
 (:mod:`granseg.ads.steady`) to the same tolerances, with the largest difference between the two
 steady states. Writes ``benchmarks/results/ads.csv`` (one row per measurement,
 with machine, versions and git revision) and prints a table.
 
-Usage: ``python benchmarks/run.py [--n 500] [--steady-tol 1e-2 1e-3] [--no-steady] [--quick]``
+``--cli`` instead times the command line as a user runs it: ``granseg ads`` on the lens drum at
+0.3 mm cells (500 across) to 1 s simulated, the default scheme and ``liu-lax-wendroff-numpy``
+alternately (``--repeat`` times each), wall and CPU time of each process and their ratio, split
+into the fixed part (start-up, imports, set-up, loading the compiled kernels: a run of one step)
+and the marching; plus a default run with an empty numba cache (compile time). Writes
+``benchmarks/results/ads_cli.csv``.
+
+Usage: ``python benchmarks/run.py [--n 500] [--steady-tol 1e-2 1e-3] [--no-steady] [--quick]``,
+``python benchmarks/run.py --cli [--repeat 2]``
 """
 
 from __future__ import annotations
@@ -20,7 +31,11 @@ import argparse
 import csv
 import os
 import platform
+import resource
+import statistics
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -51,12 +66,48 @@ def machine() -> dict:
     }
 
 
+def step_bytes(stepper) -> tuple[int, int]:
+    """Bytes a step of ``stepper`` must read and write at least: ``(read, written)``.
+
+    Finite volumes (one sweep per step): the state, the face fluxes ``Fx``, ``Fy``, the
+    percolation conductances ``Wy`` (float64) and the cell and open-face masks (uint8) read,
+    the state written. The paper's scheme: the state, ``v dt / h`` in x and y, ``A1``, ``B1``
+    (float64) and the interior and material masks (bool) read, the new state written.
+    """
+    if hasattr(stepper, "ox8"):
+        p = stepper.p
+        read = (p.active.size * 8 + p.Fx[0].nbytes + p.Fy[0].nbytes + stepper.Wy[0].nbytes
+                + stepper.act.nbytes + stepper.ox8.nbytes + stepper.oy8.nbytes)
+        return read, p.active.size * 8
+    n = stepper.p.active.size
+    return 5 * 8 * n + 2 * n, 8 * n
+
+
+def stream_seconds(read: int, written: int, reps: int = 30) -> float:
+    """Best time (s) of one streaming pass reading ``read`` and writing ``written`` bytes
+    (a vectorised sum over one array and a fill of another, each as large as the step's)."""
+    src = np.ones(max(read // 8, 1))
+    dst = np.empty(max(written // 8, 1))
+    best = np.inf
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        v = src.sum()
+        dst.fill(v)
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
 def throughput(problem, name: str, seconds: float) -> dict:
-    """Time steps of scheme ``name`` at 0.9 of its stability limit for about ``seconds``."""
+    """Time steps of scheme ``name`` at 0.9 of its stability limit for about ``seconds``.
+
+    ``first_step_s``: the first step, which includes compiling (or loading the cached) kernel.
+    """
     stepper = ads.SCHEMES[name].prepare(problem)
     dt = 0.9 * stepper.dt_limit
     c = np.where(problem.active, C0, 0.0)
+    t0 = time.perf_counter()
     stepper.step(c, 0.0, dt)  # compile / warm caches
+    first = time.perf_counter() - t0
     n, t0, p0 = 0, time.perf_counter(), time.process_time()
     while True:
         stepper.step(c, n * dt, dt)
@@ -67,10 +118,94 @@ def throughput(problem, name: str, seconds: float) -> dict:
     cpu = time.process_time() - p0
     per_step = el / n
     cells = int(problem.active.sum())
+    read, written = step_bytes(stepper)
+    bound = stream_seconds(read, written)
     return {"scheme": name, "steps": n, "dt_s": dt, "ms_per_step": 1e3 * per_step,
             "cell_updates_per_s": cells / per_step, "sim_s_per_wall_s": dt / per_step,
             "material_cells": cells, "cpu_ms_per_step": 1e3 * cpu / n,
-            "cpu_share": cpu / el}
+            "cpu_share": cpu / el, "first_step_s": first, "bytes_read_per_step": read,
+            "bytes_written_per_step": written, "bandwidth_bound_ms": 1e3 * bound,
+            "bandwidth_GB_per_s": (read + written) / bound / 1e9,
+            "x_bandwidth_bound": per_step / bound}
+
+
+def _cli_run(flow: Path, out: Path, scheme: str, t_end: float, env: dict) -> dict:
+    """One ``granseg ads`` process: wall and CPU time (s), steps and the solver's own time."""
+    cmd = [sys.executable, "-m", "granseg.cli", "ads", str(flow), "--diffusivity", str(D),
+           "--percolation-length", str(S), "--initial-fines", str(C0), "--t-end", str(t_end),
+           "--output", str(out), "--scheme", scheme, "--quiet"]
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=True, env=env)
+    wall = time.perf_counter() - t0
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    import xarray as xr
+
+    with xr.open_dataset(out) as ds:
+        a = dict(ds.attrs)
+    return {"scheme": scheme, "t_end_s": t_end, "wall_s": wall,
+            "cpu_s": (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime),
+            "steps": a["steps"], "dt_s": a["dt_s"], "solver_wall_s": a["wall_time_s"],
+            "material_cells": a["material_cells"]}
+
+
+def cli_main(repeat: int, info: dict) -> int:
+    """``--cli``: the lens drum at 0.3 mm through ``granseg ads``, default vs NumPy paper scheme."""
+    env = dict(os.environ, OMP_NUM_THREADS="1", NUMBA_NUM_THREADS="1",
+               NUMBA_THREADING_LAYER=os.environ.get("NUMBA_THREADING_LAYER", "workqueue"))
+    paper = "liu-lax-wendroff-numpy"
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        flow = Path(tmp) / "lens_drum_0.3mm.nc"
+        from granseg import io
+
+        io.write_netcdf(analytic.lens_drum(radius=0.075, delta0=0.0148, omega=0.75, nx=500,
+                                           ny=500), flow)
+        out = Path(tmp) / "out.nc"
+        _cli_run(flow, out, ads.DEFAULT_SCHEME, 1e-5, env)  # fill the numba cache
+        for _ in range(repeat):  # alternate, so both see the same machine load
+            for scheme in (ads.DEFAULT_SCHEME, paper):
+                rows.append({"case": "cli-1s", **_cli_run(flow, out, scheme, 1.0, env)})
+            # one step: start-up, imports, set-up and loading the compiled kernels
+            rows.append({"case": "cli-fixed", **_cli_run(flow, out, ads.DEFAULT_SCHEME, 1e-5,
+                                                        env)})
+        cold = dict(env, NUMBA_CACHE_DIR=str(Path(tmp) / "numba-cache"))
+        rows.append({"case": "cli-fixed-cold-cache",
+                     **_cli_run(flow, out, ads.DEFAULT_SCHEME, 1e-5, cold)})
+    for r in rows:
+        r.update(grid="500x500", **info)
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    path = RESULTS / "ads_cli.csv"
+    keys = list(dict.fromkeys(k for r in rows for k in r))
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        w.writerows(rows)
+
+    def med(case, scheme, key):
+        return statistics.median(r[key] for r in rows
+                                 if r["case"] == case and r["scheme"] == scheme)
+
+    d_wall, p_wall = med("cli-1s", ads.DEFAULT_SCHEME, "wall_s"), med("cli-1s", paper, "wall_s")
+    d_cpu, p_cpu = med("cli-1s", ads.DEFAULT_SCHEME, "cpu_s"), med("cli-1s", paper, "cpu_s")
+    fixed_wall = med("cli-fixed", ads.DEFAULT_SCHEME, "wall_s")
+    fixed_cpu = med("cli-fixed", ads.DEFAULT_SCHEME, "cpu_s")
+    cold = next(r for r in rows if r["case"] == "cli-fixed-cold-cache")
+    print(f"machine: {info['platform']}, {info['cpu_count']} CPUs, numba {info['numba']}, "
+          f"git {info['git_revision']}; granseg ads, lens drum 500x500 (0.3 mm), t_end = 1 s, "
+          f"medians of {repeat} alternating runs")
+    for scheme in (ads.DEFAULT_SCHEME, paper):
+        steps = next(r["steps"] for r in rows if r["case"] == "cli-1s" and r["scheme"] == scheme)
+        print(f"  {scheme:<24} wall {med('cli-1s', scheme, 'wall_s'):6.2f} s  CPU "
+              f"{med('cli-1s', scheme, 'cpu_s'):6.2f} s  {steps} steps")
+    print(f"  ratio {paper} / {ads.DEFAULT_SCHEME}: wall {p_wall / d_wall:.2f}x, "
+          f"CPU {p_cpu / d_cpu:.2f}x")
+    print(f"  {ads.DEFAULT_SCHEME}: fixed part (one-step run) wall {fixed_wall:.2f} s / CPU "
+          f"{fixed_cpu:.2f} s, marching {d_wall - fixed_wall:.2f} s / {d_cpu - fixed_cpu:.2f} s; "
+          f"with an empty numba cache the one-step run takes {cold['wall_s']:.2f} s "
+          f"(compiling {cold['wall_s'] - fixed_wall:.2f} s)")
+    print(f"written {path}")
+    return 0
 
 
 def main(argv=None) -> int:
@@ -83,10 +218,16 @@ def main(argv=None) -> int:
     ap.add_argument("--no-steady", action="store_true", help="skip the explicit steady run")
     ap.add_argument("--no-implicit", action="store_true", help="skip the implicit steady runs")
     ap.add_argument("--quick", action="store_true", help="n = 128, 1 s windows")
+    ap.add_argument("--cli", action="store_true",
+                    help="time granseg ads on the lens drum at 0.3 mm, default vs the NumPy "
+                    "paper scheme")
+    ap.add_argument("--repeat", type=int, default=2, help="--cli: runs per scheme")
     args = ap.parse_args(argv)
     if args.quick:
         args.n, args.seconds = 128, 1.0
     info = machine()
+    if args.cli:
+        return cli_main(args.repeat, info)
     flow = as_flow(analytic.lens_drum(radius=0.075, delta0=0.0148, omega=0.75, nx=args.n,
                                       ny=args.n))
     t0 = time.perf_counter()
@@ -164,7 +305,8 @@ def main(argv=None) -> int:
           f"git {info['git_revision']}; grid {args.n}x{args.n}, "
           f"{rows[0]['material_cells']} material cells; set-up {setup:.2f} s")
     print(f"{'scheme':<24}{'ms/step':>10}{'CPU ms':>9}{'dt (ms)':>10}{'Mcell-upd/s':>13}"
-          f"{'sim s/wall s':>14}{'x numpy/step':>14}{'x numpy/sim s':>15}{'(CPU)':>8}")
+          f"{'sim s/wall s':>14}{'x numpy/step':>14}{'x numpy/sim s':>15}{'(CPU)':>8}"
+          f"{'bound ms':>10}{'x bound':>9}{'1st step s':>12}")
     for r in rows:
         if r["case"] == "throughput":
             print(f"{r['scheme']:<24}{r['ms_per_step']:>10.3f}{r['cpu_ms_per_step']:>9.3f}"
@@ -172,7 +314,12 @@ def main(argv=None) -> int:
                   f"{r['cell_updates_per_s'] / 1e6:>13.1f}{r['sim_s_per_wall_s']:>14.4f}"
                   f"{r['speedup_vs_numpy_paper_per_step']:>14.1f}"
                   f"{r['speedup_vs_numpy_paper_per_sim_s']:>15.1f}"
-                  f"{r['cpu_speedup_vs_numpy_paper_per_sim_s']:>8.1f}")
+                  f"{r['cpu_speedup_vs_numpy_paper_per_sim_s']:>8.1f}"
+                  f"{r['bandwidth_bound_ms']:>10.3f}{r['x_bandwidth_bound']:>9.1f}"
+                  f"{r['first_step_s']:>12.3f}")
+    bw = [r["bandwidth_GB_per_s"] for r in rows if r["case"] == "throughput"]
+    print(f"bandwidth bound: one streaming pass over each step's bytes, {min(bw):.1f}-"
+          f"{max(bw):.1f} GB/s measured in this run")
     for r in rows:
         if r["case"] == "drum-steady-implicit":
             diff = r.get("max_abs_diff_to_explicit")

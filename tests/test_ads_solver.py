@@ -218,3 +218,53 @@ def test_implicit_steady_solver_axisymmetric_conserves_and_agrees():
                             - b["concentration_small"].values[-1])) < 1e-5
     assert abs(b.attrs["fines_relative_change"]) < 1e-12
     assert abs(b.attrs["large_relative_change"]) < 1e-12
+
+
+@pytest.mark.parametrize("scheme, case", [
+    ("muscl-vanleer", "drum"), ("muscl-vanleer-rk2", "drum"), ("muscl-minmod", "axisymmetric"),
+    ("upwind", "periodic"), ("muscl-vanleer", "periodic"), ("muscl-vanleer", "d-field"),
+    ("muscl-vanleer", "two-samples"),
+])
+def test_fused_step_is_the_reference_step_bit_for_bit(scheme, case):
+    """The fused, wavefront kernel (kernels.fv_step_fused) gives the same bits as the
+    reference kernel kernels.fv_step (fv_rhs per stage) with the interpolated coefficients."""
+    from dataclasses import replace
+
+    from granseg.ads import kernels
+    from granseg.ads.solver import as_flow, build_problem
+    from granseg.ads.stepping import FVStepper
+
+    D_ = D
+    if case in ("drum", "d-field", "two-samples"):
+        flow = analytic.lens_drum(radius=0.075, delta0=0.0148, omega=0.75, nx=40, ny=40)
+    else:
+        flow = analytic.sheared_layer(height=0.01, length=0.01, shear_rate=10.0, nx=12, ny=16,
+                                      geometry=case if case == "axisymmetric" else "planar",
+                                      periodic_x=case == "periodic")
+    flow = as_flow(flow)
+    if case == "d-field":
+        X = np.meshgrid(flow.x, flow.y)[0]
+        D_ = np.where(X < 0, D, 5 * D)[None]
+    problem, _ = build_problem(flow, D=D_, S=S, shear="dvx_dy", threshold=0.5)
+    if case == "two-samples":  # coefficients interpolated in time inside the kernel
+        problem = replace(problem, times=np.array([0.0, 1.0]),
+                          Fx=np.stack([problem.Fx[0], 0.5 * problem.Fx[0]]),
+                          Fy=np.stack([problem.Fy[0], 0.5 * problem.Fy[0]]),
+                          gy=np.stack([problem.gy[0], 2.0 * problem.gy[0]]))
+    st = FVStepper(ads.SCHEMES[scheme], problem)
+    rng = np.random.default_rng(3)
+    a = np.where(problem.active, rng.uniform(0.05, 0.95, problem.active.shape), 0.0)
+    b = a.copy()
+    work = [np.empty(a.shape) for _ in range(3)]
+    dt = 0.9 * st.dt_limit
+    for k in range(12):
+        t = 0.1 + k * dt
+        tm = t + 0.5 * dt
+        rb = kernels.fv_step(b, st.invm, st.act, problem.at(problem.Fx, tm), st.Kx,
+                             problem.at(problem.Fy, tm), st.Ky, problem.at(st.Wy, tm), st.no_sink,
+                             problem.grid.periodic_x, st.scheme.order, st.scheme.lim, dt,
+                             st.scheme.stages, *work)
+        ra = st.step(a, t, dt)
+        assert ra == rb
+    assert np.array_equal(a, b)
+    assert st.last_bounds == (a[problem.active].min(), a[problem.active].max())

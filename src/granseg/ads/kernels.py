@@ -8,7 +8,11 @@ upward/rightward fines transport through a face is
     F c_face - K (c_R - c_L) - W c_above,face (1 - c_below,face)        (y-faces)
 
 where ``c_face`` is the upwind value (first order) or the upwind value plus half a limited slope
-(MUSCL, second order). The paper's Lax-Wendroff finite-difference update is
+(MUSCL, second order). Steps of a steady-field stepper run in :func:`fv_step_fused` (every stage
+in one wavefront sweep over the rows, :func:`_fv_row`); :func:`fv_rhs` and :func:`fv_step` are
+the plain reference it agrees with bit for bit (tested), and :func:`fv_rhs` also serves the
+transient stepper and the implicit steady solver. The paper's Lax-Wendroff finite-difference
+update is
 :func:`lw_step` (numba) and :mod:`granseg.ads.lw_numpy` (plain NumPy, identical algebra).
 """
 
