@@ -451,7 +451,7 @@ def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, 
                 if mode == 1:
                     new = a * ok[j] + (1.0 - a) * new
                 dd = abs(new - ok[j])
-                if not dd <= rate:  # also catches NaN
+                if dd > rate or dd != dd:  # a NaN, once seen, stays
                     rate = dd
                 cmin = min(cmin, new)
                 cmax = max(cmax, new)
@@ -485,7 +485,7 @@ def fv_step_fused(c, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, Kx, K
             d, a0, a1 = _fv_row(i, c, -1, c, -1, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt,
                                 Kx, Ky, invv, periodic, order, lim, dt, 2, 0.0, sx, sy[0], fb,
                                 dqx[0], fy[0], frow)
-            if not d <= rate:
+            if d > rate or d != d:
                 rate = d
             lo = min(lo, a0)
             hi = max(hi, a1)
@@ -511,7 +511,7 @@ def fv_step_fused(c, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, Kx, K
                 d, a0, a1 = _fv_row(i, cin, mi, c, -1, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0,
                                     Wy1, wt, Kx, Ky, invv, periodic, order, lim, h, 1, a, sx,
                                     sy[s], fb, dqx[s], fy[s], frow)
-                if not d <= rate:  # also catches NaN
+                if d > rate or d != d:  # a NaN, once seen, stays
                     rate = d
                 lo = min(lo, a0)
                 hi = max(hi, a1)
