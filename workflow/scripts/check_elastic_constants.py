@@ -4,13 +4,15 @@ import json
 
 from granseg import config
 from granseg.fem import elastic
+from granseg.progress import Progress
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 log = config.log_to(sm.log[0], verbose=sm.config.get("verbose", False))
 p = dict(sm.params)
 log.info("checking %s with material %s and settings %s", sm.input.native, p["material"],
          p["settings"])
-result = elastic.run_check(sm.input.native, sm.input.summary, p["material"], p["settings"])
+result = elastic.run_check(sm.input.native, sm.input.summary, p["material"], p["settings"],
+                           progress=Progress(log.info))
 elastic.write_check(result, sm.output.check)
 config.write_run_record(sm.output.record, params=p, inputs=[sm.input.native, sm.input.summary],
                         outputs=[sm.output.check])

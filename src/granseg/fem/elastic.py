@@ -79,6 +79,7 @@ from skfem import BilinearForm, FacetBasis, Functional, LinearForm, MeshTri, asm
 from skfem.helpers import dot
 
 from ..errors import ConvergenceError, ParameterError
+from ..progress import members, report
 from . import drum as fd
 from . import export
 from .mesh import DrumMesh
@@ -250,8 +251,11 @@ def volume_source(problem, u, p, bulk: float, dilation_angle_deg: float,
 def solve_with_source(problem, u0, p0, bulk: float, dilation_angle_deg: float,
                       picard_tol: float = 1e-3, picard_max_iter: int = 10,
                       newton_tol: float = 1e-10, newton_max_iter: int = 60,
-                      u_scale: float = 1.0, pressure: str = "lithostatic") -> dict:
-    """Picard updates of the volume source around Newton solves, from ``(u0, p0)``.
+                      u_scale: float = 1.0, pressure: str = "lithostatic",
+                      progress=None) -> dict:
+    """Picard updates of the volume source around Newton solves, from ``(u0, p0)``
+    (``progress``, a :class:`granseg.progress.Progress`, hears each update as a share of
+    ``picard_max_iter``).
 
     Returns a dict with ``u``, ``p`` (DOFs), ``source`` (the source the returned state solves)
     and its parts ``dilatant``, ``elastic`` (quadrature values, s-1),
@@ -273,6 +277,8 @@ def solve_with_source(problem, u0, p0, bulk: float, dilation_angle_deg: float,
         s, dil, ela = volume_source(problem, u, p, bulk, dilation_angle_deg, pressure)
         scale = max(float(np.max(np.abs(s))), 1e-300)
         changes.append(float(np.max(np.abs(s - s_used))) / scale)
+        report(progress, len(changes) / picard_max_iter,
+               f"Picard update {len(changes)}: source change {changes[-1]:.2e}")
         if changes[-1] < picard_tol:
             break
     else:
@@ -331,8 +337,9 @@ def _describe(sol: fd.DrumSolution) -> dict:
 def drum_check(sol: fd.DrumSolution, youngs_modulus: float, poisson_ratio: float,
                dilation_angle_deg: float, exaggerated_modulus_factor: float,
                exaggerated_dilation_angle_deg: float, picard_tol: float = 1e-3,
-               picard_max_iter: int = 10, newton_tol: float = 1e-10) -> dict:
-    """The drum runs: isochoric re-solve and the compressible + dilatant cases on its geometry.
+               picard_max_iter: int = 10, newton_tol: float = 1e-10, progress=None) -> dict:
+    """The drum runs: isochoric re-solve and the compressible + dilatant cases on its geometry
+    (``progress``, a :class:`granseg.progress.Progress`, hears each case as an equal share).
 
     Cases: ``paper`` (E, nu, psi), ``elastic_only`` (E, nu, psi = 0), ``dilatant_only`` (psi,
     K = inf), ``exaggerated_modulus`` (E x ``exaggerated_modulus_factor``, psi) and
@@ -391,11 +398,13 @@ def drum_check(sol: fd.DrumSolution, youngs_modulus: float, poisson_ratio: float
         "profiles": {"x_m": ref["x_m"].tolist(), "isochoric": ref["u_s_m_s"].tolist(),
                      "stored": stored["u_s"].tolist()},
     }
-    for name, (bulk, psi) in cases.items():
+    parts = members(progress, [1] * len(cases), [f"case {name}" for name in cases])
+    for (name, (bulk, psi)), part in zip(cases.items(), parts, strict=True):
         pressure = "solved" if name.endswith("solved_pressure") else "lithostatic"
         r = solve_with_source(problem, r0.u, r0.p, bulk, psi, picard_tol=picard_tol,
                               picard_max_iter=picard_max_iter, newton_tol=newton_tol,
-                              u_scale=u_scale, pressure=pressure)
+                              u_scale=u_scale, pressure=pressure, progress=part)
+        report(part, 1.0, f"{r['picard_iterations']} Picard updates", force=True)
         st = fd.DrumSolution(params, sol.drum, problem, r["u"], r["p"], sol.history, 0.0)
         d = _describe(st)
         flux = boundary_flux(problem, sol.drum, r["u"])
@@ -424,8 +433,11 @@ def drum_check(sol: fd.DrumSolution, youngs_modulus: float, poisson_ratio: float
     return out
 
 
-def run_check(native_path, summary_path, material: dict, settings: dict) -> dict:
-    """Both checks of a stored drum run (``solve_flow``'s ``native.vtu`` and ``summary.json``).
+def run_check(native_path, summary_path, material: dict, settings: dict,
+              progress=None) -> dict:
+    """Both checks of a stored drum run (``solve_flow``'s ``native.vtu`` and ``summary.json``;
+    ``progress``, a :class:`granseg.progress.Progress`, hears the drum cases as 90 % of the
+    work and the layer as the rest).
 
     Parameters
     ----------
@@ -456,13 +468,15 @@ def run_check(native_path, summary_path, material: dict, settings: dict) -> dict
     d = drum_check(sol, E, nu, psi, settings["exaggerated_modulus_factor"],
                    settings["exaggerated_dilation_angle"], picard_tol=settings["picard_tol"],
                    picard_max_iter=int(settings["picard_max_iter"]),
-                   newton_tol=settings["newton_tol"])
+                   newton_tol=settings["newton_tol"],
+                   progress=None if progress is None else progress.span(0.0, 0.9))
     d["restored_residual"] = restored_residual
     ls = settings["layer"]
     summ = json.loads(Path(summary_path).read_text())
     layer = evp_layer.layer_from_drum(summ, E, nu, cells=int(ls["cells"]))
     times = evp_layer.time_grid(ls["dt_initial"], ls["dt_growth"], ls["dt_max"], ls["t_end"])
     lay = evp_layer.compare(layer, times)
+    report(progress, 1.0, "layer compared", force=True)
     return {"scene": "drum", "native": str(native_path), "summary": str(summary_path),
             "youngs_modulus_Pa": E, "poisson_ratio": nu, "dilation_angle_deg": psi,
             "shear_modulus_Pa": shear_modulus(E, nu), "bulk_modulus_Pa": bulk_modulus(E, nu),
