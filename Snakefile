@@ -2,12 +2,16 @@
 # This file only wires the workflow; rules live in workflow/rules, logic in src/granseg.
 from snakemake.utils import min_version, validate
 
+from granseg import scenes as gscenes
+
 min_version("9.0")
 
 
 configfile: "config/config.yaml"
 
 
+# Each scene takes the keys it leaves out from the default scene of its kind.
+config.update(gscenes.resolve(config))
 validate(config, "workflow/schemas/config.schema.yaml")
 
 
@@ -17,7 +21,7 @@ include: "workflow/rules/common.smk"
 # Wildcards match only the names the configuration defines.
 wildcard_constraints:
     scene=_alternatives(config["scenes"]),
-    run=_alternatives(DRUM_RUNS),
+    run=_alternatives(DRUM_RUN_LABELS),
     grid=_alternatives(SCALED_GRIDS),
 
 
@@ -33,6 +37,7 @@ include: "workflow/rules/studies.smk"
 include: "workflow/rules/hopper.smk"
 include: "workflow/rules/calibration.smk"
 include: "workflow/rules/elastic.smk"
+include: "workflow/rules/report.smk"
 include: "workflow/rules/headline.smk"
 
 
@@ -45,3 +50,9 @@ rule all:
         elastic_targets(),
         RESULTS + "/tables/headline.csv",
     default_target: True
+
+
+# One page per scene of `report_scenes` (default every scene), and only the jobs they need.
+rule scene_reports:
+    input:
+        scene_report_targets(selected=True),

@@ -11,11 +11,33 @@
 results_dir: results             # every output goes under this directory
 verbose: false                   # true: libraries' INFO messages in the job logs too
 
+# Which scene plays which part in the paper's studies. The workflow names no scene: its rules
+# read these roles. A scene with no role runs only what its report needs (mesh, flow, export,
+# ADS at its D and S, results/<scene>/report.png); see config/examples/ and the README.
+paper:
+  drum_scene: drum               # Figs. 4-7, the drum run table (sweeps, grid study), Table 1
+                                 #   drum rows, elastic check, work-precision studies
+  hopper_scenes: [hopper55, hopper15]  # hoppers of the axisymmetric-vs-planar comparison
+  calibration_scene: hopper55    # hopper of the S sweep, synthetic twin, Figs. 8, 9 and 12
+  prediction_scene: hopper15     # hopper of the predictions at the calibrated S, Figs. 10-11
+
+# Scenes whose one-page report (results/<scene>/report.png) `snakemake scene_reports` builds, with
+# only the jobs they need; null = every scene. `all` builds every scene's report.
+report_scenes: null
+
+# A scene takes every key it leaves out from the scene named here for its kind (not the keys of
+# the paper's studies: sweeps, convergence, elastic_check, calibration, reference,
+# flow.fem.mesh_levels / table1_points / beverloo). granseg.scenes.resolve.
+scene_defaults:
+  drum: drum
+  hopper: hopper55
+
 scenes:
   # ------------------------------------------------------------------------------------------
   # Half-filled quasi-2-D rotating drum (paper Sec. 2.1 and 4.1; DEM of Schlick et al. 2015).
   # ------------------------------------------------------------------------------------------
   drum:
+    kind: drum                   # drum | hopper
     geometry:
       radius: 0.075              # m, drum radius R0 (diameter 150 mm) [paper]
       fill_fraction: 0.5         # 1, half filled [paper]
@@ -121,11 +143,13 @@ scenes:
   # granseg.fem.hopper (rules in workflow/rules/mesh.smk, flow.smk, export.smk).
   # ------------------------------------------------------------------------------------------
   hopper55:
+    kind: hopper
     geometry:
       half_angle: 55.0           # deg, cone half-angle from the vertical (funnel flow) [paper]
       fill_height: 0.105         # m [paper]
       outlet_diameter: 0.025     # m [assumed]
-      cylinder_height: 0.0       # m, no cylindrical section [assumed]
+      cylinder_height: 0.0       # m, height above the outlet at which the cone meets a vertical
+                                 #   cylinder; 0 = no cylindrical section [assumed]
       assumed: true
       note: >-
         The hopper dimensions of paper Fig. 2 are not available: outlet diameter 25 mm, no
@@ -185,6 +209,7 @@ scenes:
       discharge: null
 
   hopper15:
+    kind: hopper
     geometry:
       half_angle: 15.0           # deg (mass flow) [paper]
       fill_height: 0.210         # m [paper]
@@ -269,13 +294,13 @@ studies:
 
 # Hopper discharge segregation (workflow/rules/hopper.smk, calibration.smk; granseg.hopper_ads).
 # D, S, the fines fractions, the S sweep and an optional measured reference are per hopper under
-# scenes.hopper55 / scenes.hopper15 (segregation, calibration, reference).
+# scenes.<hopper> (segregation, calibration, reference); the calibration hopper is
+# paper.calibration_scene.
 hopper_segregation:
   sample_fraction: 0.05          # 1, size of a discharged sample as a share of the initial load [assumed]
   output_every: 0.05             # s, ADS output interval (sets the resolution of M(t), Q(t))
   scheme: null                   # ADS scheme; null = the solver's default (MUSCL, SSPRK)
   geometry: axisymmetric         # axisymmetric (r-weighted balance) | planar (paper's 2-D section)
-  calibration_scene: hopper55    # hopper of the S sweep (paper Figs. 8-9)
   calibration_fines: 0.10        # 1, initial fines fraction of the calibration case [paper]
   diffusivity:
     model: config                # config: scenes.<hopper>.segregation.diffusivity (paper values)

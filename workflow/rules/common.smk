@@ -1,20 +1,29 @@
-# Shared definitions: the run table built from the configuration, wildcard constraints, the
-# code hash of each rule's script and the list of final targets. The logic itself is in
-# granseg.config and granseg.provenance.
+# Shared definitions: the roles of the paper's studies, the run tables built from the
+# configuration, wildcard constraints, the code hash of each rule's script and the list of final
+# targets. The logic itself is in granseg.config, granseg.scenes and granseg.provenance. No rule
+# names a scene: the paper's studies read the roles of config `paper:`.
 import functools
 import re
 from pathlib import Path
 
 from granseg import config as gconfig
 from granseg import provenance
+from granseg import scenes as gscenes
 
 gconfig.check_consistency(config)
+gscenes.check(config)
 
 # Root of every output; config/test.yaml moves its small runs out of the way of the full ones.
 RESULTS = config["results_dir"].rstrip("/")
 
-DRUM = config["scenes"]["drum"]
-DRUM_RUNS = gconfig.drum_runs(config)
+PAPER = config["paper"]
+DRUM_SCENE = PAPER["drum_scene"]  # the paper's drum (Figs. 4-7, sweeps, grid study, Table 1)
+DRUM = config["scenes"][DRUM_SCENE]
+# ADS runs of every drum scene by label: the paper drum's whole table, the baseline of the others
+SCENE_RUNS = {s: gscenes.runs_of_drum(config, s, studies=s == DRUM_SCENE)
+              for s, v in config["scenes"].items() if v["kind"] == "drum"}
+DRUM_RUNS = SCENE_RUNS[DRUM_SCENE]
+DRUM_RUN_LABELS = sorted({r for runs in SCENE_RUNS.values() for r in runs})
 BASELINE = gconfig.runs_with_role(DRUM_RUNS, "baseline")[0]
 SWEEP_D = gconfig.runs_with_role(DRUM_RUNS, "sweep_D")
 SWEEP_S = gconfig.runs_with_role(DRUM_RUNS, "sweep_S")
@@ -49,17 +58,18 @@ def script_code(script):
     return provenance.code_hash(Path(workflow.basedir, "workflow", "scripts", script))
 
 
-def drum_flow(run):
-    """Flow-field file an ADS run reads: the main grid, or a scaled grid of the grid study."""
-    f = DRUM_RUNS[run]["grid_factor"]
+def drum_flow(scene, run):
+    """Flow-field file an ADS run of a drum reads: the main grid, or a scaled grid of the grid
+    study."""
+    f = SCENE_RUNS[scene][run]["grid_factor"]
     if f == 1.0:
-        return RESULTS + "/drum/flow/fields.nc"
-    return f"{RESULTS}/drum/convergence/{gconfig.grid_label(f)}/fields.nc"
+        return f"{RESULTS}/{scene}/flow/fields.nc"
+    return f"{RESULTS}/{scene}/convergence/{gconfig.grid_label(f)}/fields.nc"
 
 
-def concentration(runs):
-    """Concentration files of the given drum runs."""
-    return [f"{RESULTS}/drum/segregation/{r}/concentration.nc" for r in runs]
+def concentration(runs, scene=DRUM_SCENE):
+    """Concentration files of the given runs of a drum (default the paper's)."""
+    return [f"{RESULTS}/{scene}/segregation/{r}/concentration.nc" for r in runs]
 
 
 def reference_file(path):
@@ -82,8 +92,8 @@ def headline_inputs():
     ends = ("/flow/summary.json", "/tables/table1.csv", "/verification/ads.csv",
             "/tables/work_precision_ads_ratio.csv")
     out = {f for f in targets if f.endswith(ends)}
-    if fem_scenes("drum"):
-        out.add(RESULTS + "/drum/flow/summary.json")
+    if DRUM_SCENE in fem_scenes("drum"):
+        out.add(f"{RESULTS}/{DRUM_SCENE}/flow/summary.json")
     out.update(f"{RESULTS}/{s}/flow/beverloo.json" for s in beverloo_scenes())
     if RESULTS + "/tables/calibration.csv" in targets:
         out.add(f"{RESULTS}/{CAL_SCENE}/calibration/calibration.json")
@@ -104,4 +114,5 @@ def all_targets():
         + fem_targets()
         + studies_targets()
         + hopper_targets()
+        + scene_report_targets()
     )

@@ -66,7 +66,7 @@ rule compare_ads_grids:
         radius=DRUM["geometry"]["radius"],
         code=script_code("compare_ads_grids.py"),
     log:
-        RESULTS + "/drum/logs/compare_ads_grids.log",
+        f"{RESULTS}/{DRUM_SCENE}/logs/compare_ads_grids.log",
     threads: 1
     resources:
         mem_mb=1000,

@@ -3,20 +3,15 @@
 # settings never reruns a solve), the ADS cell size of an export and the FEM final targets.
 # Functions only (the rules are in the files named above).
 
-# Scenes whose FEM solver the pipeline runs: granseg.fem.drum and granseg.fem.hopper.
-FEM_SOLVERS = ["drum", "hopper55", "hopper15"]
 # Keys of flow.fem that configure the mesh study only, not the run exported to the ADS.
-FEM_STUDY_KEYS = ("mesh_levels", "table1_points", "beverloo")
+FEM_STUDY_KEYS = gscenes.FEM_STUDY_KEYS
 
 
 def fem_scenes(kind=None):
-    """Scenes with `flow.source: fem` whose solver the pipeline runs (``kind``: drum, hopper)."""
-    scenes = [s for s in scenes_with_flow_source("fem") if s in FEM_SOLVERS]
-    if kind == "drum":
-        return [s for s in scenes if s == "drum"]
-    if kind == "hopper":
-        return [s for s in scenes if s.startswith("hopper")]
-    return scenes
+    """Scenes with `flow.source: fem` (solved by granseg.fem.drum or granseg.fem.hopper, by
+    their kind), all or those of ``kind`` (drum, hopper)."""
+    return [s for s in scenes_with_flow_source("fem")
+            if kind is None or config["scenes"][s]["kind"] == kind]
 
 
 def hopper_config(scene):
@@ -28,7 +23,7 @@ def hopper_config(scene):
     return {
         "half_angle_deg": g["half_angle"], "fill_height": g["fill_height"],
         "outlet_diameter": g["outlet_diameter"],
-        "cylinder_height": g["cylinder_height"] or None,
+        "cylinder_height": gscenes.cylinder_height(g),
         "density": m["density"], "friction_angle": m["friction_angle"],
         "cohesion": m["cohesion"], "wall_friction": m["wall_friction"],
         "gravity": s["gravity"], **fem,
@@ -62,12 +57,13 @@ def ads_cell_size(scene, grid_factor=1.0):
 
 
 def fem_targets():
-    """Final targets of the FEM part: the drum's (when its flow source is fem), Table 1 and each
-    hopper's exported flow and summary."""
+    """Final targets of the FEM part: the paper drum's (when its flow source is fem), Table 1
+    and each hopper's exported flow and summary."""
     out = [f"{RESULTS}/{h}/flow/{f}" for h in fem_scenes("hopper")
            for f in ("fields.nc", "summary.json")]
-    if fem_scenes("drum"):
-        out += figure("fig04") + figure("fem_drum_summary") + [RESULTS + "/drum/flow/fields.nc"]
+    if DRUM_SCENE in fem_scenes("drum"):
+        out += (figure("fig04") + figure("fem_drum_summary")
+                + [f"{RESULTS}/{DRUM_SCENE}/flow/fields.nc"])
     if table1_scenes():
         out += figure("table1") + [RESULTS + "/tables/table1.csv"]
     if beverloo_scenes():
@@ -81,14 +77,14 @@ def beverloo_scenes():
 
 
 def table1_scenes():
-    """FEM scenes with Table 1 rows: the drum, and hoppers that configure mesh_levels."""
-    return [s for s in fem_scenes() if s == "drum"
-            or "mesh_levels" in config["scenes"][s]["flow"]["fem"]]
+    """FEM scenes with Table 1 rows: those that configure flow.fem.mesh_levels (the paper's
+    drum and 15 deg hopper; a scene never inherits them)."""
+    return [s for s in fem_scenes() if "mesh_levels" in config["scenes"][s]["flow"]["fem"]]
 
 
 def elastic_targets():
-    """The elastic-constants check (elastic.smk): its JSON and figure, when the drum flow is the
-    FEM solution and scenes.drum.elastic_check is configured."""
-    if not fem_scenes("drum") or "elastic_check" not in DRUM:
+    """The elastic-constants check (elastic.smk): its JSON and figure, when the paper drum's
+    flow is the FEM solution and it configures elastic_check."""
+    if DRUM_SCENE not in fem_scenes("drum") or "elastic_check" not in DRUM:
         return []
-    return [RESULTS + "/drum/flow/elastic_check.json"] + figure("elastic_check")
+    return [f"{RESULTS}/{DRUM_SCENE}/flow/elastic_check.json"] + figure("elastic_check")

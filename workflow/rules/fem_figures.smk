@@ -50,20 +50,23 @@ rule tabulate_hopper_mesh_study:
 
 rule tabulate_fem_mesh_study:
     message:
-        "Table 1 rows of the drum: FEM mesh study"
+        "Table 1 rows of {wildcards.scene}: FEM mesh study"
     output:
-        table=RESULTS + "/drum/flow/mesh_study.csv",
-        record=RESULTS + "/drum/flow/mesh_study.yaml",
+        table=RESULTS + "/{scene}/flow/mesh_study.csv",
+        record=RESULTS + "/{scene}/flow/mesh_study.yaml",
     params:
-        scene=fem_scene_inputs("drum"),
-        overrides={k: v for k, v in fem_overrides("drum").items() if k != "size_surface"},
-        mesh_levels=DRUM["flow"]["fem"]["mesh_levels"],
-        points=DRUM["flow"]["fem"].get("table1_points", 10),
+        scene=lambda w: fem_scene_inputs(w.scene),
+        overrides=lambda w: {k: v for k, v in fem_overrides(w.scene).items()
+                             if k != "size_surface"},
+        mesh_levels=lambda w: config["scenes"][w.scene]["flow"]["fem"]["mesh_levels"],
+        points=lambda w: config["scenes"][w.scene]["flow"]["fem"].get("table1_points", 10),
         code=script_code("tabulate_fem_mesh_study.py"),
+    wildcard_constraints:
+        scene=_alternatives(fem_scenes("drum")),
     log:
-        RESULTS + "/drum/logs/tabulate_fem_mesh_study.log",
+        RESULTS + "/{scene}/logs/tabulate_fem_mesh_study.log",
     benchmark:
-        RESULTS + "/drum/benchmarks/tabulate_fem_mesh_study.tsv"
+        RESULTS + "/{scene}/benchmarks/tabulate_fem_mesh_study.tsv"
     threads: 1
     resources:
         mem_mb=3000,
@@ -101,7 +104,7 @@ rule plot_flow_summary:
     message:
         "Summary of the FEM drum flow rendered as a figure"
     input:
-        table=RESULTS + "/drum/flow/summary.json",
+        table=f"{RESULTS}/{DRUM_SCENE}/flow/summary.json",
     output:
         png=report(RESULTS + "/figures/fem_drum_summary.png",
                    caption="../report/fem_drum_summary.rst", category="FEM flow"),
@@ -109,7 +112,7 @@ rule plot_flow_summary:
         record=RESULTS + "/figures/fem_drum_summary.yaml",
     params:
         kind="summary",
-        title="FEM drum flow (results/drum/flow/summary.json)",
+        title=f"FEM drum flow (results/{DRUM_SCENE}/flow/summary.json)",
         dpi=config["figures"]["dpi"],
         code=script_code("plot_fem_tables.py"),
     log:
@@ -126,7 +129,7 @@ rule plot_figure_04:
     message:
         "Fig. 4: drum surface velocity, FEM vs lens model"
     input:
-        profile=RESULTS + "/drum/flow/surface_velocity.csv",
+        profile=f"{RESULTS}/{DRUM_SCENE}/flow/surface_velocity.csv",
     output:
         png=report(RESULTS + "/figures/fig04.png", caption="../report/fig04.rst", category="Drum"),
         pdf=RESULTS + "/figures/fig04.pdf",

@@ -4,10 +4,15 @@
 # Figs. 8, 10-12 plus the axisymmetric-vs-planar comparison. The S sweep and Fig. 9 are in
 # calibration.smk. A run label is S in mm, the initial fines fraction and the balance
 # (axi | planar), e.g. S2_c0.1_axi; D comes from the configuration (or the flow's shear rate).
+# The paper's hoppers and their parts are the roles of config `paper:`; any other hopper runs
+# only its report's run (granseg.scenes.hopper_run).
 
 HSEG = config["hopper_segregation"]
-HOPPERS = [s for s in ("hopper55", "hopper15") if s in config["scenes"]]
-CAL_SCENE = HSEG["calibration_scene"]
+HOPPERS = list(PAPER["hopper_scenes"] or [])  # the hoppers of the paper's studies
+CAL_SCENE = PAPER["calibration_scene"]  # S sweep, twin, Figs. 8, 9, 12
+PRED_SCENE = PAPER["prediction_scene"]  # prediction at the calibrated S, Figs. 10-11
+# every FEM hopper, with or without a role
+ALL_HOPPERS = fem_scenes("hopper")
 GEOM_TAG = {"axisymmetric": "axi", "planar": "planar"}
 
 
@@ -16,9 +21,11 @@ def hopper_run_label(S, c0, geometry):
 
 
 def _hopper_runs():
-    """Run table {scene: {label: {S, c0, geometry}}}: the S sweep of the calibration case and,
-    for the geometry comparison, both balances of every hopper at its configured S."""
-    runs = {s: {} for s in HOPPERS}
+    """Run table {scene: {label: {S, c0, geometry}}}: the S sweep of the calibration case, for
+    the geometry comparison both balances of every paper hopper at its configured S, and the
+    report's run of every other hopper at its configured S (at the calibrated S the report
+    reads a prediction instead)."""
+    runs = {s: {} for s in ALL_HOPPERS}
     if CAL_SCENE in runs:
         for S in config["scenes"][CAL_SCENE].get("calibration", {}).get("percolation_length", []):
             c0 = HSEG["calibration_fines"]
@@ -29,15 +36,30 @@ def _hopper_runs():
         c0 = config["scenes"][s]["segregation"]["fines_fractions"][0]
         for g in GEOM_TAG:
             runs[s][hopper_run_label(S, c0, g)] = {"S": S, "c0": c0, "geometry": g}
+    for s in ALL_HOPPERS:
+        run = gscenes.hopper_run(config, s)
+        if run["S"] != "calibrated":
+            runs[s].setdefault(hopper_run_label(run["S"], run["c0"], run["geometry"]), run)
     return runs
 
 
 HOPPER_RUNS = _hopper_runs()
-# predictions at the calibrated S: 15 deg / 10 % (Figs. 10-11), 55 deg / 20 %, 50 % (Fig. 12)
+# predictions at the calibrated S: of the prediction hopper at each of its fines fractions
+# (Figs. 10-11), of the calibration hopper at its fines fractions but the calibration case's
+# (Fig. 12)
 PREDICTIONS = {s: [c for c in config["scenes"][s]["segregation"]["fines_fractions"]
                    if not (s == CAL_SCENE and c == HSEG["calibration_fines"])] for s in HOPPERS}
-if CAL_SCENE == "hopper55" and "hopper15" in PREDICTIONS:
-    PREDICTIONS["hopper15"] = config["scenes"]["hopper15"]["segregation"]["fines_fractions"]
+# hoppers outside the paper's studies whose report runs at the calibrated S
+CALIBRATED = [s for s in ALL_HOPPERS if s not in HOPPERS
+              and gscenes.hopper_run(config, s)["S"] == "calibrated"]
+
+
+def hopper_report_samples(scene):
+    """The discharged samples of ``scene``'s report run (granseg.scenes.hopper_run)."""
+    run = gscenes.hopper_run(config, scene)
+    if run["S"] == "calibrated":
+        return _prediction(scene, run["c0"])
+    return hopper_samples(scene, [hopper_run_label(run["S"], run["c0"], run["geometry"])])[0]
 
 
 def hopper_diffusivity(scene):
@@ -70,9 +92,9 @@ def hopper_targets():
         return []
     out = (figure("fig08") + figure("fig09") + figure("hopper_geometry")
            + [RESULTS + "/tables/calibration.csv", RESULTS + "/tables/hopper_geometry.csv"])
-    if "hopper15" in HOPPERS:
+    if PRED_SCENE in HOPPERS:
         out += figure("fig10") + figure("fig11")
-    if CAL_SCENE == "hopper55" and PREDICTIONS.get("hopper55"):
+    if PREDICTIONS.get(CAL_SCENE):
         out += figure("fig12")
     return out
 
@@ -89,7 +111,7 @@ rule hopper_ads_run:
         samples=RESULTS + "/{scene}/segregation/{hrun}/samples.csv",
         record=RESULTS + "/{scene}/segregation/{hrun}/samples.yaml",
     wildcard_constraints:
-        scene=_alternatives(HOPPERS),
+        scene=_alternatives(ALL_HOPPERS),
         hrun=_alternatives(sorted({r for s in HOPPER_RUNS.values() for r in s})),
     params:
         run=lambda w: HOPPER_RUNS[w.scene][w.hrun],
@@ -159,7 +181,7 @@ rule hopper_prediction:
         samples=RESULTS + "/{scene}/prediction/c{c0}/samples.csv",
         record=RESULTS + "/{scene}/prediction/c{c0}/samples.yaml",
     wildcard_constraints:
-        scene=_alternatives(HOPPERS),
+        scene=_alternatives(HOPPERS + CALIBRATED),
         c0=r"[0-9.]+",
     params:
         run=lambda w: {"S": "calibrated", "c0": float(w.c0), "geometry": HSEG["geometry"]},
@@ -212,8 +234,8 @@ def _refined_prediction():
     k = HSEG["surface_tracer"]["grid_refine"]
     if k == 1:
         return []
-    c0 = PREDICTIONS["hopper15"][0]
-    return [f"{RESULTS}/hopper15/prediction/c{c0:g}_refine{k}/concentration.nc"]
+    c0 = PREDICTIONS[PRED_SCENE][0]
+    return [f"{RESULTS}/{PRED_SCENE}/prediction/c{c0:g}_refine{k}/concentration.nc"]
 
 
 def _prediction(scene, c0):
@@ -327,15 +349,15 @@ rule hopper_order_sensitivity:
 
 rule plot_figure_10:
     message:
-        "Fig. 10: snapshots of the 15 deg hopper; where it segregates, where the coarse goes, "
-        "when it leaves"
+        "Fig. 10: snapshots of the prediction hopper; where it segregates, where the coarse "
+        "goes, when it leaves"
     input:
-        flow=RESULTS + "/hopper15/flow/fields.nc",
-        concentration=lambda w: _prediction("hopper15", PREDICTIONS["hopper15"][0]).replace(
+        flow=f"{RESULTS}/{PRED_SCENE}/flow/fields.nc",
+        concentration=lambda w: _prediction(PRED_SCENE, PREDICTIONS[PRED_SCENE][0]).replace(
             "samples.csv", "concentration.nc"),
-        tracer=RESULTS + "/hopper15/segregation/surface_tracer/concentration.nc",
+        tracer=f"{RESULTS}/{PRED_SCENE}/segregation/surface_tracer/concentration.nc",
         refined=lambda w: _refined_prediction(),
-        order=RESULTS + "/hopper15/segregation/order_sensitivity.csv",
+        order=f"{RESULTS}/{PRED_SCENE}/segregation/order_sensitivity.csv",
     output:
         png=report(RESULTS + "/figures/fig10.png", caption="../report/fig10.rst", category="Hopper"),
         pdf=RESULTS + "/figures/fig10.pdf",
@@ -398,20 +420,22 @@ def _curve_inputs(fig):
                          "labels": [f"S = {HOPPER_RUNS[CAL_SCENE][r]['S'] * 1e3:g} mm"
                                     for r in labels], "panels": [len(labels)]}}
     if fig == "11":
-        c0 = PREDICTIONS["hopper15"][0]
-        ref = config["scenes"]["hopper15"].get("reference", {}).get("discharge")
-        s55 = config["scenes"][CAL_SCENE]["segregation"]["percolation_length"]
-        other = hopper_run_label(s55, HSEG["calibration_fines"], HSEG["geometry"])
-        return {"samples": [_prediction("hopper15", c0)] + hopper_samples(CAL_SCENE, [other]),
+        pred = config["scenes"][PRED_SCENE]
+        c0 = PREDICTIONS[PRED_SCENE][0]
+        ref = pred.get("reference", {}).get("discharge")
+        s_cal = config["scenes"][CAL_SCENE]["segregation"]["percolation_length"]
+        other = hopper_run_label(s_cal, HSEG["calibration_fines"], HSEG["geometry"])
+        return {"samples": [_prediction(PRED_SCENE, c0)] + hopper_samples(CAL_SCENE, [other]),
                 "reference": reference_file(ref),
-                "spec": {"title": f"hopper15, x_f = {c0:g}: prediction at the calibrated S",
-                         "labels": ["15 deg (mass flow), calibrated S",
-                                    f"{CAL_SCENE} (funnel flow), S = {s55 * 1e3:g} mm"],
+                "spec": {"title": f"{PRED_SCENE}, x_f = {c0:g}: prediction at the calibrated S",
+                         "labels": [f"{pred['geometry']['half_angle']:g} deg (mass flow), "
+                                    "calibrated S",
+                                    f"{CAL_SCENE} (funnel flow), S = {s_cal * 1e3:g} mm"],
                          "panels": [2]}}
-    cs = PREDICTIONS["hopper55"]
-    ref = config["scenes"]["hopper55"].get("reference", {}).get("discharge")
-    return {"samples": [_prediction("hopper55", c) for c in cs], "reference": reference_file(ref),
-            "spec": {"title": "hopper55: predictions at the calibrated S",
+    cs = PREDICTIONS[CAL_SCENE]
+    ref = config["scenes"][CAL_SCENE].get("reference", {}).get("discharge")
+    return {"samples": [_prediction(CAL_SCENE, c) for c in cs], "reference": reference_file(ref),
+            "spec": {"title": f"{CAL_SCENE}: predictions at the calibrated S",
                      "labels": [f"x_f = {c:g}" for c in cs], "panels": [1] * len(cs)}}
 
 

@@ -1,32 +1,45 @@
-# ADS solves in a flow field: results/drum/segregation/<run>/concentration.nc, one per run of the
-# run table (baseline, Fig. 7 sweeps, grid study, the time-stepped Fig. 5 run). A run's label
-# encodes D (mm2/s) and S (mm), so a new sweep value is a new run and earlier runs stay cached.
-# Steady runs use ads.steady_solver (implicit by default); the Fig. 5 run marches in time.
+# ADS solves of a drum in its flow field: results/<drum>/segregation/<run>/concentration.nc,
+# one per run of the scene's run table (SCENE_RUNS: for the paper drum the baseline, Fig. 7
+# sweeps, grid study and the time-stepped Fig. 5 run; for another drum its baseline only). A
+# run's label encodes D (mm2/s) and S (mm), so a new sweep value is a new run and earlier runs
+# stay cached. Steady runs use ads.steady_solver (implicit by default); the Fig. 5 run marches
+# in time.
+
+
+def _drum(w):
+    return config["scenes"][w.scene]
+
+
+def _drum_settings(w):
+    """Time integration of run ``w.run`` of drum ``w.scene`` (granseg.config.run_settings)."""
+    return gconfig.run_settings(_drum(w), SCENE_RUNS[w.scene][w.run])
 
 
 rule solve_segregation:
     message:
-        "ADS run {wildcards.run} of the drum"
+        "ADS run {wildcards.run} of {wildcards.scene}"
     input:
-        flow=lambda w: drum_flow(w.run),
+        flow=lambda w: drum_flow(w.scene, w.run),
     output:
-        concentration=RESULTS + "/drum/segregation/{run}/concentration.nc",
-        record=RESULTS + "/drum/segregation/{run}/concentration.yaml",
+        concentration=RESULTS + "/{scene}/segregation/{run}/concentration.nc",
+        record=RESULTS + "/{scene}/segregation/{run}/concentration.yaml",
     params:
-        diffusivity=lambda w: DRUM_RUNS[w.run]["diffusivity"],
-        percolation_length=lambda w: DRUM_RUNS[w.run]["percolation_length"],
-        initial_fines=DRUM["segregation"]["initial_fines"],
-        t_end=lambda w: gconfig.run_settings(DRUM, DRUM_RUNS[w.run])["t_end"],
-        output_times=lambda w: gconfig.run_settings(DRUM, DRUM_RUNS[w.run])["output_times"],
-        scheme=DRUM["ads"]["scheme"],
-        dt=DRUM["ads"]["dt"],
-        steady_tol=lambda w: gconfig.run_settings(DRUM, DRUM_RUNS[w.run])["steady_tol"],
-        steady_solver=lambda w: gconfig.run_settings(DRUM, DRUM_RUNS[w.run])["steady_solver"],
+        diffusivity=lambda w: SCENE_RUNS[w.scene][w.run]["diffusivity"],
+        percolation_length=lambda w: SCENE_RUNS[w.scene][w.run]["percolation_length"],
+        initial_fines=lambda w: _drum(w)["segregation"]["initial_fines"],
+        t_end=lambda w: _drum_settings(w)["t_end"],
+        output_times=lambda w: _drum_settings(w)["output_times"],
+        scheme=lambda w: _drum(w)["ads"]["scheme"],
+        dt=lambda w: _drum(w)["ads"]["dt"],
+        steady_tol=lambda w: _drum_settings(w)["steady_tol"],
+        steady_solver=lambda w: _drum_settings(w)["steady_solver"],
         code=script_code("solve_segregation.py"),
+    wildcard_constraints:
+        scene=_alternatives(SCENE_RUNS),
     log:
-        RESULTS + "/drum/logs/solve_segregation/{run}.log",
+        RESULTS + "/{scene}/logs/solve_segregation/{run}.log",
     benchmark:
-        RESULTS + "/drum/benchmarks/solve_segregation/{run}.tsv"
+        RESULTS + "/{scene}/benchmarks/solve_segregation/{run}.tsv"
     threads: 1
     resources:
         mem_mb=2000,
@@ -48,7 +61,7 @@ rule tabulate_drum_runs:
         radius=DRUM["geometry"]["radius"],
         code=script_code("tabulate_drum_runs.py"),
     log:
-        RESULTS + "/drum/logs/tabulate_drum_runs.log",
+        f"{RESULTS}/{DRUM_SCENE}/logs/tabulate_drum_runs.log",
     threads: 1
     resources:
         mem_mb=1000,

@@ -1,11 +1,12 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 title: granseg pipeline configuration
 description: >-
-  Scenes (drum, hoppers) with their physical parameters, flow source, ADS settings and parameter
-  sweeps. SI units unless stated; angles in degrees.
+  Scenes (any number of drums and hoppers) with their physical parameters, flow source, ADS
+  settings and parameter sweeps; the roles of the paper's studies. SI units unless stated;
+  angles in degrees.
 type: object
 additionalProperties: false
-required: [scenes, verification, figures]
+required: [scenes, paper, verification, figures]
 properties:
   results_dir:
     type: string
@@ -22,13 +23,52 @@ properties:
       job's log; off, a log holds granseg's progress lines and every warning. Changes no result.
   scenes:
     type: object
-    description: The simulated systems, by name.
+    description: >-
+      The simulated systems, by name (used in paths: letters, digits, _ and -). Each has a kind;
+      keys it leaves out come from the scene of scene_defaults for its kind (granseg.scenes).
+    minProperties: 1
+    propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_-]*$"}
+    additionalProperties: {$ref: "#/$defs/scene"}
+  report_scenes:
+    type: ["array", "null"]
+    items: {type: string}
+    default: null
+    description: >-
+      Scenes whose one-page report the target scene_reports builds; null = every configured
+      scene (FEM flow).
+  scene_defaults:
+    type: object
+    description: >-
+      By kind, the scene whose keys fill those another scene of that kind leaves out (not the
+      keys of the paper's studies).
     additionalProperties: false
-    required: [drum]
     properties:
-      drum: {$ref: "#/$defs/drum"}
-      hopper55: {$ref: "#/$defs/hopper"}
-      hopper15: {$ref: "#/$defs/hopper"}
+      drum: {type: string, description: "Default drum scene."}
+      hopper: {type: string, description: "Default hopper scene."}
+  paper:
+    type: object
+    description: >-
+      Which scene plays which part in the paper's studies; the workflow's rules read these roles
+      and name no scene. null (or an empty list) = that study is not run.
+    additionalProperties: false
+    required: [drum_scene, hopper_scenes, calibration_scene, prediction_scene]
+    properties:
+      drum_scene:
+        type: string
+        description: >-
+          Drum of Figs. 4-7, the drum run table (Fig. 7 sweeps, ADS grid study), the Table 1 drum
+          rows, the elastic check and the work-precision studies; needs sweeps, convergence and
+          reference.
+      hopper_scenes:
+        type: array
+        items: {type: string}
+        description: Hoppers of the paper's studies (axisymmetric-vs-planar comparison).
+      calibration_scene:
+        type: ["string", "null"]
+        description: Hopper of the S sweep, the synthetic twin and Figs. 8, 9 and 12.
+      prediction_scene:
+        type: ["string", "null"]
+        description: Hopper of the prediction at the calibrated S (Figs. 10 and 11).
   verification:
     type: object
     description: ADS verification against exact solutions.
@@ -75,15 +115,14 @@ properties:
     type: object
     description: Hopper discharge segregation, S calibration and its synthetic twin (granseg.hopper_ads).
     additionalProperties: false
-    required: [sample_fraction, output_every, scheme, geometry, calibration_scene,
-               calibration_fines, diffusivity, twin, snapshot_fractions]
+    required: [sample_fraction, output_every, scheme, geometry, calibration_fines, diffusivity,
+               twin, snapshot_fractions]
     properties:
       sample_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1,
                         description: "Discharged sample size, share of the initial load, 1."}
       output_every: {type: number, exclusiveMinimum: 0, description: "ADS output interval, s."}
       scheme: {type: ["string", "null"], description: "ADS scheme name; null = default."}
       geometry: {enum: [axisymmetric, planar], description: "Balance of the hopper ADS runs."}
-      calibration_scene: {enum: [hopper55, hopper15], description: "Hopper of the S sweep."}
       calibration_fines: {type: number, exclusiveMinimum: 0, maximum: 1,
                           description: "Initial fines fraction of the calibration case, 1."}
       diffusivity:
@@ -161,6 +200,15 @@ properties:
         description: Resolution of PNG figures, dots per inch.
 
 $defs:
+  scene:
+    type: object
+    description: A drum or a hopper scene, by its kind.
+    required: [kind]
+    properties:
+      kind: {enum: [drum, hopper], description: "drum (quasi-2-D rotating drum) or hopper (conical, axisymmetric)."}
+    if: {properties: {kind: {const: drum}}}
+    then: {$ref: "#/$defs/drum"}
+    else: {$ref: "#/$defs/hopper"}
   positive:
     type: number
     exclusiveMinimum: 0
@@ -229,7 +277,7 @@ $defs:
     type: object
     description: FEM flow of the drum (granseg.fem.drum), used when flow.source is fem.
     additionalProperties: false
-    required: [rheology, size_surface, regularisation, viscosity_min, mesh_levels]
+    required: [rheology, size_surface, regularisation, viscosity_min]
     properties:
       rheology:
         enum: [drucker_prager, mu_i]
@@ -257,7 +305,9 @@ $defs:
           type: number
           exclusiveMinimum: 0
           maximum: 0.015
-        description: Element sizes size_surface of the Table 1 mesh study, m; at least two.
+        description: >-
+          Element sizes size_surface of the Table 1 mesh study, m; at least two; absent = no
+          Table 1 rows.
       table1_points:
         type: integer
         minimum: 2
@@ -368,7 +418,7 @@ $defs:
   elastic_check:
     type: object
     description: >-
-      Check that E, nu and the dilation angle of scenes.drum.material do not change the FEM
+      Check that E, nu and the dilation angle of the paper drum's material do not change the FEM
       velocity field (granseg.fem.elastic, granseg.fem.evp_layer; rule check_elastic_constants).
     additionalProperties: false
     required: [exaggerated_modulus_factor, exaggerated_dilation_angle, picard_tol,
@@ -430,11 +480,14 @@ $defs:
 
   drum:
     type: object
-    description: Half-filled quasi-2-D rotating drum.
+    description: >-
+      Quasi-2-D rotating drum. sweeps, convergence and reference are the paper drum's studies
+      (paper.drum_scene); another drum runs its baseline ADS run and report only.
     additionalProperties: false
-    required: [geometry, rotation_rate, gravity, material, particles, segregation, flow, ads,
-               figures, sweeps, convergence, reference]
+    required: [kind, geometry, rotation_rate, gravity, material, particles, segregation, flow,
+               ads, figures]
     properties:
+      kind: {const: drum, description: "Kind of scene."}
       geometry:
         type: object
         description: Drum geometry.
@@ -444,10 +497,11 @@ $defs:
           radius: {$ref: "#/$defs/positive", description: "Drum radius R0, m."}
           fill_fraction:
             type: number
-            const: 0.5
+            exclusiveMinimum: 0
+            exclusiveMaximum: 1
             description: >-
-              Filled fraction of the drum volume, 1. Only a half-filled drum is implemented (the
-              free surface through the axis).
+              Filled fraction of the drum volume, 1 (the FEM drum meshes 0.05 to 0.95;
+              granseg.scenes.check).
       rotation_rate: {$ref: "#/$defs/positive", description: "Angular speed omega, rad s-1."}
       gravity: {$ref: "#/$defs/positive", description: "Gravitational acceleration along -y, m s-2."}
       material: {$ref: "#/$defs/material"}
@@ -540,13 +594,16 @@ $defs:
     type: object
     description: Conical hopper discharge (axisymmetric); consumed by the FEM work.
     additionalProperties: false
-    required: [geometry, gravity, material, particles, segregation, flow, ads]
+    required: [kind, geometry, gravity, material, particles, segregation, flow, ads]
     properties:
+      kind: {const: hopper, description: "Kind of scene."}
       geometry:
         type: object
-        description: Hopper geometry.
+        description: >-
+          Hopper geometry: a cone from the outlet, optionally meeting a vertical cylinder
+          (cylinder_height or cylinder_diameter), filled flat to fill_height.
         additionalProperties: false
-        required: [half_angle, fill_height, outlet_diameter, cylinder_height, assumed]
+        required: [half_angle, fill_height, outlet_diameter]
         properties:
           half_angle:
             type: number
@@ -556,8 +613,19 @@ $defs:
           fill_height: {$ref: "#/$defs/positive", description: "Initial fill height, m."}
           outlet_diameter: {$ref: "#/$defs/positive", description: "Outlet diameter, m."}
           cylinder_height:
-            $ref: "#/$defs/nonnegative"
-            description: Height of a cylindrical section above the cone, m (0 = none).
+            type: ["number", "null"]
+            minimum: 0
+            description: >-
+              Height above the outlet plane at which the cone meets a vertical cylinder, m (0 or
+              null = a purely conical vessel).
+          cylinder_diameter:
+            $ref: "#/$defs/positive"
+            description: >-
+              Instead of cylinder_height: diameter of the vertical cylinder, m (the cone widens
+              from the outlet until it is this wide).
+          height:
+            $ref: "#/$defs/positive"
+            description: Height of the vessel's top above the outlet plane, m; absent = unchecked.
           assumed:
             type: boolean
             description: True when some dimensions are assumptions (see note).
@@ -575,8 +643,12 @@ $defs:
         properties:
           diffusivity: {$ref: "#/$defs/nonnegative", description: "Diffusion coefficient D, m2 s-1."}
           percolation_length:
-            $ref: "#/$defs/nonnegative"
-            description: Percolation length scale S, m.
+            anyOf:
+              - {$ref: "#/$defs/nonnegative"}
+              - {const: calibrated}
+            description: >-
+              Percolation length scale S, m; or `calibrated`: the S of the paper's calibration
+              (paper.calibration_scene), which then runs.
           fines_fractions:
             type: array
             minItems: 1
