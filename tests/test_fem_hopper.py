@@ -220,3 +220,22 @@ def test_cut_removes_a_bump_inside_the_crossing_and_rejects_an_edge_crossing():
     r_edge = np.array([0.0, 0.005, 0.010, 0.0126, 0.05])
     with pytest.raises(ParameterError, match="orifice"):
         cut_at_outlet(g, np.column_stack([r_edge, z_edge]))
+
+
+def test_surface_in_a_cylinder_slides_down_the_vertical_wall():
+    """A flat surface above the cone-cylinder junction, lowered uniformly by 10 mm, still ends
+    on the cylinder wall (r = R0 + z_c tan theta) 10 mm lower; once below the junction it ends
+    on the cone (the contact point of a purely conical vessel)."""
+    cfg = hopper.HopperConfig(half_angle_deg=30.0, outlet_diameter=0.02, cylinder_height=0.06,
+                              fill_height=0.15, surface_points=9)
+    g = cfg.geometry
+    rc = 0.01 + 0.06 * np.tan(np.radians(30.0))
+    surf = np.column_stack([np.linspace(0.0, rc, 9), np.full(9, 0.15)])
+    vel = np.vstack([np.zeros(9), np.full(9, -0.01)])  # (u_r, u_z) at the surface points
+    new = hopper._advance_surface(cfg, surf, vel, 1.0)
+    assert new[-1, 0] == pytest.approx(rc) and new[-1, 1] == pytest.approx(0.14)
+    assert np.allclose(new[:, 1], 0.14)
+    low = np.column_stack([np.linspace(0.0, rc, 9), np.full(9, 0.065)])
+    new = hopper._advance_surface(cfg, low, vel, 1.0)
+    assert new[-1, 1] == pytest.approx(0.055)
+    assert new[-1, 0] == pytest.approx(float(g.wall_radius(0.055)))

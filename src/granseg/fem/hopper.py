@@ -400,7 +400,12 @@ def _advance_surface(cfg: HopperConfig, surf: np.ndarray, vel: np.ndarray, dt: f
         h_new[0] = 0.0
     zw = g.wall_height(r)
     f = h_new - zw
-    if f[-1] <= 0:
+    # above the cone-cylinder junction the wall is vertical: the contact point stays at the
+    # cylinder radius and slides down the wall with the surface
+    on_cylinder = g.cylinder_height is not None and h_new[-1] > g.cylinder_height
+    if on_cylinder:
+        rc = r[-1]
+    elif f[-1] <= 0:
         k = np.nonzero(f > 0)[0]
         if k.size == 0:
             raise ConvergenceError("free surface fell below the wall everywhere")
@@ -413,9 +418,10 @@ def _advance_surface(cfg: HopperConfig, surf: np.ndarray, vel: np.ndarray, dt: f
         # h_new[-1] + slope (rc - r[-1]) = (rc - R0) tw
         rc = (h_new[-1] - slope * r[-1] + g.outlet_radius * tw) / (tw - slope)
     rc = float(rc)
+    z_contact = float(h_new[-1]) if on_cylinder else float(g.wall_height(rc))
     poly = np.column_stack([r, h_new])
     keep = poly[:, 0] < rc
-    poly = np.vstack([poly[keep], [rc, float(g.wall_height(rc))]])
+    poly = np.vstack([poly[keep], [rc, z_contact]])
     if cut or np.any(poly[:, 1] <= 0.0):
         poly, _ = cut_at_outlet(g, poly)
     r0 = poly[0, 0]
@@ -423,7 +429,7 @@ def _advance_surface(cfg: HopperConfig, surf: np.ndarray, vel: np.ndarray, dt: f
     rn = np.linspace(r0, rc, n)
     hn = np.interp(rn, poly[:, 0], poly[:, 1])
     hn[0] = poly[0, 1]
-    hn[-1] = float(g.wall_height(rc))
+    hn[-1] = z_contact
     return np.column_stack([rn, hn])
 
 
