@@ -235,3 +235,45 @@ def test_editing_D_or_S_reruns_no_fem_job_but_the_grid_only_the_export(workdir):
                           timeout=300)
     assert proc.returncode == 0, proc.stderr
     assert out.is_file()
+
+
+def test_example_scene_reports_plans_only_the_example_scenes(workdir):
+    """config/examples/my_scenes.yaml: `scene_reports` plans mesh, FEM flow, export, one ADS
+    run and the page of each of its two scenes, and none of the paper's scenes or studies."""
+    out = snakemake(workdir, "-n", "--configfile", "config/examples/my_scenes.yaml",
+                    "scene_reports").stdout
+    table = out.split("Job stats:", 1)[1].split("total", 1)[0]
+    jobs = {m[1]: int(m[2]) for m in re.finditer(r"^(\w+)\s+(\d+)\s*$", table, re.M)}
+    assert jobs == {"generate_hopper_mesh": 1, "solve_hopper_flow": 1, "export_hopper_fields": 1,
+                    "hopper_ads_run": 1, "generate_mesh": 1, "solve_flow": 1,
+                    "export_fields": 1, "solve_segregation": 1, "plot_scene_report": 2,
+                    "scene_reports": 1}
+    for scene in ("drum", "hopper55", "hopper15"):
+        assert f"results/{scene}/" not in out
+    assert "results/my_hopper/segregation/S2_c0.2_axi/samples.csv" in out
+    assert "results/my_drum/segregation/D16.1_S0.29/concentration.nc" in out
+    assert "results/my_hopper/report.png" in out and "results/my_drum/report.png" in out
+
+
+def test_example_config_still_plans_the_paper_run_with_all(workdir):
+    jobs = planned(workdir, "--configfile", "config/examples/my_scenes.yaml")
+    assert jobs["plot_scene_report"] == 5  # three paper scenes and the two new ones
+    assert jobs["calibrate_percolation_length"] == 1 and jobs["plot_figure_10"] == 1
+
+
+def test_bad_scene_geometry_stops_the_workflow_naming_the_key(workdir):
+    override = write_config(workdir, "bad_scene.yaml", {"scenes": {"h": {
+        "kind": "hopper", "geometry": {"half_angle": 30.0, "outlet_diameter": 0.02,
+                                       "fill_height": 0.3, "height": 0.2}}}})
+    proc = snakemake(workdir, "-n", "--configfile", override, check=False)
+    assert proc.returncode != 0
+    assert "scenes.h.geometry.fill_height=0.3 m is above the vessel" in proc.stdout + proc.stderr
+
+
+def test_the_workflow_names_no_scene():
+    """No rule, helper, script or caption names one of the paper's scenes: they read roles."""
+    pattern = re.compile(r"hopper15|hopper55|\[.drum.\]|scenes\.drum")
+    hits = [f"{p.relative_to(ROOT)}:{n}" for p in (ROOT / "workflow").rglob("*")
+            if p.is_file() and p.suffix in (".smk", ".py", ".rst", ".yaml")
+            for n, line in enumerate(p.read_text().splitlines(), 1) if pattern.search(line)]
+    assert hits == []

@@ -348,10 +348,10 @@ def report_parameters(cfg: dict, name: str) -> list[dict]:
         if value is _MISSING:
             continue
         if paper:
-            source = ("assumed (see geometry.note)" if assumed and path in (
+            source = ("assumed (geometry.note)" if assumed and path in (
                 "geometry.outlet_diameter", "geometry.cylinder_height") else "paper")
             if path.startswith(("flow.", "ads.")):
-                source = "configured (numerics)"
+                source = "numerics"
         elif base is not None and _get(cfg["scenes"][base], path) == value:
             source = f"default = scenes.{base}"
         else:
@@ -363,7 +363,7 @@ def report_parameters(cfg: dict, name: str) -> list[dict]:
         elif path == "segregation.diffusivity" and kind == "hopper" and (
                 cfg["hopper_segregation"]["diffusivity"]["model"] != "config"):
             text, source = "shear model", "hopper_segregation.diffusivity"
-        elif value is None:
+        elif value is None or (path == "geometry.cylinder_height" and not value):
             text = "none" if path != "ads.scheme" else "default"
         elif isinstance(value, (int, float)) and not isinstance(value, bool):
             text = f"{value * factor:.4g} {unit}".strip()

@@ -68,7 +68,7 @@ rule run_fem_work_precision_study:
         ),
         record=RESULTS + "/tables/work_precision_fem.yaml",
     params:
-        scene=DRUM,
+        scene={k: v for k, v in DRUM.items() if k != "kind"},  # kind picks rules, no input
         sizes=STUDIES["work_precision"]["fem_sizes"],
         kinematic_tol=STUDIES["work_precision"]["fem_kinematic_tol"],
         grid_spacing=STUDIES["work_precision"]["fem_grid_spacing"],

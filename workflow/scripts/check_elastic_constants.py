@@ -14,7 +14,8 @@ result = elastic.run_check(sm.input.native, sm.input.summary, p["material"], p["
 elastic.write_check(result, sm.output.check)
 config.write_run_record(sm.output.record, params=p, inputs=[sm.input.native, sm.input.summary],
                         outputs=[sm.output.check])
+resolve = result.get("drum")  # the re-solves of the stored drum flow, by case
 log.info("velocity change: %s", json.dumps({k: v["velocity_change"]
-                                            for k, v in result["drum"]["cases"].items()}))
+                                            for k, v in resolve["cases"].items()}))
 log.info("layer: De_max %.3g, steady difference %.3g", result["layer"]["deborah_max"],
          result["layer"]["steady_difference_max_rel"])

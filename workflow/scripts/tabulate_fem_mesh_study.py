@@ -1,4 +1,4 @@
-"""Table 1 rows of the drum: FEM mesh study (element count, surface-velocity difference to the
+"""Table 1 rows of a drum: FEM mesh study (element count, surface-velocity difference to the
 next finer level, wall time per level)."""
 
 from granseg import config, io
@@ -15,7 +15,7 @@ study = drum.mesh_study(params, p["mesh_levels"], n_points=p["points"],
 rows = []
 for r in study["levels"]:
     d = r["difference_to_finer"]
-    rows.append({"scene": "drum", "element_size_m": r["size_surface_m"],
+    rows.append({"scene": sm.wildcards.scene, "element_size_m": r["size_surface_m"],
                  "elements": r["elements"], "wall_time_s": r["wall_time_s"],
                  "difference_to_finer": "" if d is None else d,
                  "compared": f"streamwise surface velocity at {p['points']} stations",

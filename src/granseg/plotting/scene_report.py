@@ -55,10 +55,10 @@ def _flow_speed(flow: xr.Dataset, time_index: int = 0):
     return ds["x"].values, ds["y"].values, np.ma.masked_invalid(speed)
 
 
-def _text(ax, title: str, lines: list[str], size: float = 7.0) -> None:
+def _text(ax, title: str, lines: list[str], size: float = 7.0, width: int = 62) -> None:
     ax.set_axis_off()
     ax.set_title(title, fontsize=9, loc="left")
-    wrapped = [w for line in lines for w in (textwrap.wrap(line, 62,
+    wrapped = [w for line in lines for w in (textwrap.wrap(line, width,
                                                            subsequent_indent="   ") or [""])]
     ax.text(0.0, 1.0, "\n".join(wrapped), va="top", ha="left", fontsize=size,
             family="monospace", transform=ax.transAxes)
@@ -66,8 +66,8 @@ def _text(ax, title: str, lines: list[str], size: float = 7.0) -> None:
 
 def _parameters(ax, rows: list[dict]) -> None:
     """The parameters table: quantity, value, source."""
-    lines = [f"{r['quantity'][:26]:<26} {r['value']:>15}  {r['source']}" for r in rows]
-    _text(ax, "Parameters (value, source)", lines, size=6.2)
+    lines = [f"{r['quantity'][:24]:<24} {r['value']:>13}  {r['source']}" for r in rows]
+    _text(ax, "Parameters (value, source)", lines, size=6.0, width=72)
 
 
 def _page(title: str, subtitle: str):
@@ -279,8 +279,9 @@ def drum_page(*, name: str, geometry: dict, rotation_rate: float, summary: dict,
     _drum_outline(ax, R)
     h = _chord_offset(R, f)
     half = math.sqrt(R**2 - h**2)
-    ax.fill_between(np.linspace(-half, half, 50) * 1e3, -R * 1e3, h * 1e3, color="tan",
-                    alpha=0.4, lw=0)
+    xs = np.linspace(-half, half, 200)
+    ax.fill_between(xs * 1e3, -np.sqrt(np.maximum(R**2 - xs**2, 0.0)) * 1e3, h * 1e3,
+                    color="tan", alpha=0.5, lw=0)
     ax.plot([-half * 1e3, half * 1e3], [h * 1e3, h * 1e3], color="tab:brown", ls="--")
     ax.add_patch(Circle((0, 0), R * 1e3, fill=False, color="k", lw=1.2))
     ax.set_title(f"Geometry: fill {f:.0%} at rest (dashed), counter-clockwise rotation",
