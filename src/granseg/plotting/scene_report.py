@@ -149,17 +149,16 @@ def hopper_page(*, name: str, geometry: dict, cylinder_height: float | None, sum
     m, x, header = samples
     xf = float(header.get("initial_fines", concentration.attrs.get("initial_fines", np.nan)))
     fig, grid = _page(f"Scene {name}: conical hopper, {g['half_angle']:g} deg half-angle",
-                      f"{mode} flow, W = {W:.3g} kg/s ({W / best['W_kg_s']:.2f} x "
-                      f"{best['name']}); outflow x_i/x_f from {np.min(x):.2f} to "
+                      f"{mode} flow, W = {W:.3g} kg/s = {W / best['W_kg_s']:.2f} x "
+                      f"{best['name']}; outflow x_i/x_f from {np.min(x):.2f} to "
                       f"{np.max(x):.2f}")
     ax = fig.add_subplot(grid[0, 0])
     _hopper_outline(ax, g, cylinder_height, top)
-    ax.set_title("Geometry (red: outlet; dashed: fill)", fontsize=9)
     zc_text = (f", cylinder from z = {cylinder_height * 1e3:.0f} mm" if cylinder_height
                else ", no cylinder")
-    ax.text(0.02, 0.98, f"theta = {g['half_angle']:g} deg, D0 = {g['outlet_diameter'] * 1e3:g} mm"
-            f"{zc_text}\nfill {g['fill_height'] * 1e3:g} mm", transform=ax.transAxes,
-            va="top", fontsize=7)
+    ax.set_title(f"Geometry (red: outlet; dashed: fill at {g['fill_height'] * 1e3:g} mm)\n"
+                 f"theta = {g['half_angle']:g} deg, D0 = {g['outlet_diameter'] * 1e3:g} mm"
+                 f"{zc_text}", fontsize=8)
 
     ax = fig.add_subplot(grid[0, 1])
     r, z, speed = _flow_speed(flow, 0)
