@@ -240,8 +240,8 @@ def test_editing_D_or_S_reruns_no_fem_job_but_the_grid_only_the_export(workdir):
 def test_example_scene_reports_plans_only_the_example_scenes(workdir):
     """config/examples/my_scenes.yaml: `scene_reports` plans mesh, FEM flow, export, one ADS
     run and the page of each of its two scenes, and none of the paper's scenes or studies."""
-    out = snakemake(workdir, "-n", "--configfile", "config/examples/my_scenes.yaml",
-                    "scene_reports").stdout
+    out = snakemake(workdir, "-n", "scene_reports", "--configfile",
+                    "config/examples/my_scenes.yaml").stdout
     table = out.split("Job stats:", 1)[1].split("total", 1)[0]
     jobs = {m[1]: int(m[2]) for m in re.finditer(r"^(\w+)\s+(\d+)\s*$", table, re.M)}
     assert jobs == {"generate_hopper_mesh": 1, "solve_hopper_flow": 1, "export_hopper_fields": 1,
