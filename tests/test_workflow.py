@@ -277,3 +277,13 @@ def test_the_workflow_names_no_scene():
             if p.is_file() and p.suffix in (".smk", ".py", ".rst", ".yaml")
             for n, line in enumerate(p.read_text().splitlines(), 1) if pattern.search(line)]
     assert hits == []
+
+
+def test_a_scene_at_the_calibrated_S_runs_the_calibration_first(workdir):
+    override = write_config(workdir, "calibrated.yaml", {"report_scenes": ["h2"], "scenes": {
+        "h2": {"kind": "hopper",
+               "geometry": {"half_angle": 40.0, "outlet_diameter": 0.02, "fill_height": 0.1},
+               "segregation": {"percolation_length": "calibrated", "fines_fractions": [0.3]}}}})
+    jobs = planned(workdir, "scene_reports", "--configfile", override)
+    assert jobs["calibrate_percolation_length"] == 1 and jobs["hopper_prediction"] == 1
+    assert jobs["plot_scene_report"] == 1 and "plot_figure_10" not in jobs
