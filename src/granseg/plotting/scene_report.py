@@ -55,7 +55,7 @@ def _flow_speed(flow: xr.Dataset, time_index: int = 0):
     return ds["x"].values, ds["y"].values, np.ma.masked_invalid(speed)
 
 
-def _text(ax, title: str, lines: list[str], size: float = 7.0, width: int = 62) -> None:
+def _text(ax, title: str, lines: list[str], size: float = 6.5, width: int = 56) -> None:
     ax.set_axis_off()
     ax.set_title(title, fontsize=9, loc="left")
     wrapped = [w for line in lines for w in (textwrap.wrap(line, width,
