@@ -2,11 +2,12 @@
 
 import copy
 
+import numpy as np
 import pytest
 import yaml
 
 from granseg import config as gconfig
-from granseg import correlations
+from granseg import discharge
 from granseg import scenes as gscenes
 from granseg.errors import ParameterError
 
@@ -159,11 +160,15 @@ def test_report_parameters_name_their_sources():
 
 def test_beverloo_matches_the_reference_numbers():
     """facts.md: d = 2.24 mm, rho_b = 1500 kg/m3: D0 = 20 mm -> about 0.10 kg/s, 25 mm -> 0.19."""
-    assert correlations.beverloo(0.020, 2.24e-3, 1500.0, 9.8) == pytest.approx(0.10, abs=0.01)
-    assert correlations.beverloo(0.025, 2.24e-3, 1500.0, 9.8) == pytest.approx(0.19, abs=0.01)
-    W = correlations.beverloo(0.025, 2.24e-3, 1500.0, 9.8)
-    out = correlations.compare(W, D0=0.025, d=2.24e-3, density=1500.0, gravity=9.8,
-                               half_angle_deg=55.0, mass_flow=False)
+    def beverloo(D0):
+        fr = discharge.beverloo_froude(D0, 2.24e-3)
+        return fr * 1500.0 * np.pi / 4 * D0**2 * np.sqrt(9.8 * D0)
+
+    assert beverloo(0.020) == pytest.approx(0.10, abs=0.01)
+    assert beverloo(0.025) == pytest.approx(0.19, abs=0.01)
+    W = beverloo(0.025)
+    out = discharge.compare(W, D0=0.025, d=2.24e-3, density=1500.0, gravity=9.8,
+                            half_angle_deg=55.0, mass_flow=False)
     assert out["closest"]["name"].startswith("Beverloo (C = 0.58")
     assert out["closest"]["ratio"] == pytest.approx(1.0)
     # Brown & Richards at 55 deg: Fr = 0.72 (facts.md)

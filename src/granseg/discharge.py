@@ -147,3 +147,34 @@ def compare_rates(studies: list[dict]) -> list[dict]:
                                        for r in ratios],
             })
     return out
+
+
+def compare(W: float, *, D0: float, d: float, density: float, gravity: float,
+            half_angle_deg: float, mass_flow: bool, phi_d=ROSE_TANAKA_PHI_D) -> dict:
+    """A computed rate ``W`` (kg/s) through an outlet ``D0`` (m) against each anchor, and the
+    one it is closest to.
+
+    Returns
+    -------
+    dict
+        ``froude`` (of W), ``rows``: ``[{name, source, froude, W_kg_s, ratio}]`` with
+        ``ratio = W / W_anchor`` (Rose & Tanaka at both ends of ``phi_d``; Johanson only in
+        mass flow), and ``closest`` (the row with the smallest ``|log ratio|``).
+    """
+    rows = [("Beverloo (C = 0.58, k = 1.5)", "beverloo", float(beverloo_froude(D0, d))),
+            ("Beverloo without annulus (k = 0)", "beverloo_k0",
+             float(beverloo_froude(D0, d, k=0.0)))]
+    rows += [(f"Rose & Tanaka (phi_d = {p:g} deg)", "rose_tanaka",
+              float(beverloo_froude(D0, d) * rose_tanaka_factor(half_angle_deg, p)))
+             for p in phi_d]
+    rows.append(("Brown & Richards (minimum energy)", "brown_richards",
+                 float(brown_richards_froude(half_angle_deg))))
+    if mass_flow:
+        rows.append(("Johanson (mass flow)", "johanson", float(johanson_froude(half_angle_deg))))
+    w_of = lambda fr: fr * density * np.pi / 4 * D0**2 * np.sqrt(gravity * D0)  # noqa: E731
+    out = [{"name": n, "source": SOURCES[key], "froude": fr, "W_kg_s": w_of(fr),
+            "ratio": W / w_of(fr) if fr > 0 else np.inf} for n, key, fr in rows]
+    closest = min(out, key=lambda r: abs(np.log(r["ratio"])) if 0 < r["ratio"] < np.inf
+                  else np.inf)
+    return {"froude": float(orifice_froude(W, D0, density, gravity)), "rows": out,
+            "closest": closest}

@@ -2,7 +2,7 @@
 
 A page answers "will my blend segregate in my hopper (or drum)?" from the scene's own outputs:
 the geometry, the flow (speed map; a hopper's flow mode and discharge rate against the
-correlation it is closest to, :mod:`granseg.correlations`; a drum's flowing-layer depth δ0 and
+correlation it is closest to, :mod:`granseg.discharge`; a drum's flowing-layer depth δ0 and
 repose angle), the segregation outcome (a hopper's x_i/x_f vs M/M_total and a snapshot of c_s; a
 drum's steady c_s and its centre-line profile), the parameters with their sources, and the
 run's error and time figures (FEM mass balance or kinematic residual, ADS fines balance, wall
@@ -24,7 +24,7 @@ import numpy as np
 import xarray as xr
 from matplotlib.patches import Circle
 
-from .. import correlations
+from .. import discharge
 from .profiles import centre_line, centre_line_path, field_at
 
 PAGE = (8.27, 11.69)  # in, A4 portrait
@@ -142,9 +142,9 @@ def hopper_page(*, name: str, geometry: dict, cylinder_height: float | None, sum
     top = g.get("height") or 1.15 * g["fill_height"]
     W = float(summary["discharge_rate_kg_s"])
     mode = summary.get("flow_mode", "?")
-    cmp = correlations.compare(W, D0=g["outlet_diameter"], d=particle_diameter, density=density,
-                               gravity=gravity, half_angle_deg=g["half_angle"],
-                               mass_flow=mode == "mass")
+    cmp = discharge.compare(W, D0=g["outlet_diameter"], d=particle_diameter, density=density,
+                            gravity=gravity, half_angle_deg=g["half_angle"],
+                            mass_flow=mode == "mass")
     best = cmp["closest"]
     m, x, header = samples
     xf = float(header.get("initial_fines", concentration.attrs.get("initial_fines", np.nan)))
@@ -200,7 +200,7 @@ def hopper_page(*, name: str, geometry: dict, cylinder_height: float | None, sum
         "correlations (Fr; W / W_corr):",
         *[f"  {row['name']}: Fr = {row['froude']:.3f}; {row['ratio']:.2f}"
           for row in cmp["rows"]],
-        f"closest: {best['name']} [{best['source']}]",
+        f"closest: {best['name']} (sources: granseg.discharge; formulae as commonly quoted)",
         f"discharged {summary.get('discharged_fraction', float('nan')):.1%} of the load in "
         f"{summary.get('discharge_time_s', float('nan')):.2f} s ({summary.get('end_reason', '')})",
         "",
