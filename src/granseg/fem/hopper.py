@@ -210,7 +210,8 @@ def solve_stage(cfg: HopperConfig, mesh, x0=None, *, closed=False, history=None,
     """Steady flow on ``mesh`` at the configured regularisation.
 
     Tries Newton from ``x0`` directly; if that fails, continues in λ from 1 1/s down.
-    ``progress`` (a :class:`granseg.progress.Progress`) hears the direct attempt's iterates.
+    ``progress`` (a :class:`granseg.progress.Progress`) hears the direct attempt's iterates,
+    then each continuation level as a share of the levels done and still to come.
 
     Returns
     -------
@@ -237,7 +238,7 @@ def solve_stage(cfg: HopperConfig, mesh, x0=None, *, closed=False, history=None,
     x = x0
     levels = _continuation_levels(cfg.regularisation)
     lam_ok = None
-    refinements = 0
+    refinements = done = 0
     while levels:
         lam = levels[0]
         flow = _flow(cfg, mesh, lam, closed=closed)
@@ -266,8 +267,9 @@ def solve_stage(cfg: HopperConfig, mesh, x0=None, *, closed=False, history=None,
         x, lam_ok = xn, lam
         levels.pop(0)
         its += rep.iterations
-        report(progress, 1.0 if not levels else 0.0, f"continuation at regularisation "
-               f"{lam:.3g} 1/s converged in {rep.iterations} Newton iterations", force=True)
+        done += 1
+        report(progress, done / (done + len(levels)), f"continuation at regularisation "
+               f"{lam:.3g} 1/s converged in {rep.iterations} Newton iterations")
     if history is not None:
         history.append(failures[0])
     return flow, x, its
@@ -275,7 +277,8 @@ def solve_stage(cfg: HopperConfig, mesh, x0=None, *, closed=False, history=None,
 
 def open_outlet_state(cfg: HopperConfig, mesh=None, progress=None):
     """Settle with the outlet closed, then open it: the flow of the full vessel (``progress``:
-    a :class:`granseg.progress.Progress` hearing both solves as halves of the work).
+    a :class:`granseg.progress.Progress` hearing the settling as a tenth of the work and the
+    opening as the rest).
 
     Returns
     -------
@@ -286,7 +289,8 @@ def open_outlet_state(cfg: HopperConfig, mesh=None, progress=None):
     """
     if mesh is None:
         mesh = hopper_mesh(cfg.geometry, cfg.mesh_size, outlet_refine=cfg.outlet_refine)
-    settling, opening = members(progress, [1, 1], ["settling", "outlet open"])
+    # settling converges in a few iterates from the hydrostatic guess; opening is the work
+    settling, opening = members(progress, [1, 9], ["settling", "outlet open"])
     flow_c, x, _ = solve_stage(cfg, mesh, closed=True, progress=settling)
     settle = float(np.max(np.abs(flow_c.split(x)[0])))
     flow = _flow(cfg, mesh)
