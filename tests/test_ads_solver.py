@@ -194,6 +194,28 @@ def test_implicit_steady_solver_finds_the_explicit_steady_state(drum):
     assert b.time.values[-1] == 400.0 and b.attrs["steady_solver"] == "implicit"
 
 
+def test_implicit_steady_solver_reports_its_residual_way(drum):
+    """The implicit solve's progress lines carry a fraction that rises with the residual's
+    reduction on a log scale and ends at 1 (its iteration count is not known in advance)."""
+    import re
+
+    from granseg.progress import LINE, Progress
+
+    lines = []
+    _solve(drum, steady_solver="implicit", initial_fines=0.5, t_end=400.0, steady_tol=1e-5,
+           progress=Progress(lines.append, every=0.0))
+    steady = [m for m in map(LINE.search, lines) if m and "implicit steady" in m.string]
+    fr = [float(m.group("pct")) for m in steady]
+    rates = [float(re.search(r"max\|dc/dt\| = ([0-9.e+-]+)", m.string).group(1))
+             for m in steady]
+    assert len(fr) > 3 and fr[0] == 0.0 and fr[-1] == 100.0
+    assert all(b >= a for a, b in zip(fr[:-1], fr[1:], strict=True))  # best residual only falls
+    assert rates[-1] <= 1e-5 < rates[0]
+    mid = len(fr) // 2  # the fraction is the log-reduction share of the best residual so far
+    expect = 100 * np.log(rates[0] / min(rates[: mid + 1])) / np.log(rates[0] / 1e-5)
+    assert fr[mid] == pytest.approx(expect, abs=0.06)
+
+
 def test_implicit_steady_solver_refuses_what_it_cannot_do(drum):
     with pytest.raises(ParameterError, match="needs steady_tol"):
         _solve(drum, steady_solver="implicit")

@@ -1,5 +1,7 @@
 """Tests of the planar Taylor–Hood flow solver and the drum scene."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from skfem import Functional, MeshTri, asm
@@ -154,3 +156,18 @@ def test_drum_coarse_run_and_export(tmp_path):
 
 def test_drucker_prager_default_matching_is_plane_strain():
     assert DruckerPrager(friction_angle=23.6).mu == pytest.approx(np.sin(np.radians(23.6)))
+
+
+def test_warm_start_solve_is_reused_not_repeated():
+    """A mesh study's coarse level serves as the next level's warm start: the same solution as
+    the solve that computes its own warm start (the result does not depend on who solved it)."""
+    coarse = fd.DrumParameters(size_surface=0.012, warm_start_size=None, kinematic_tol=0.03)
+    fine = replace(coarse, size_surface=0.009, warm_start_size=0.012)
+    a = fd.solve_drum(fine)
+    lines = []
+    b = fd.solve_drum(fine, warm_start=fd.solve_drum(replace(coarse, warm_start_size=0.012)),
+                      progress=Progress(lines.append, every=0.0))
+    np.testing.assert_array_equal(a.u, b.u)
+    np.testing.assert_array_equal(a.surface, b.surface)
+    assert not any("warm start" in ln for ln in lines)  # not solved again
+    assert a.history["warm_start"]["surface_steps"] == b.history["warm_start"]["surface_steps"]

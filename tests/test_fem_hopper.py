@@ -80,16 +80,22 @@ def small_run(tmp_path_factory):
 
 
 def test_discharge_reports_its_stages_as_progress(small_run):
-    """A line per stage (``every=0``) with the share of the load discharged towards the stop,
+    """The settling and opening solves first (their share of the work, 5 % by default), then a
+    line per stage (``every=0``) with the share of the load discharged towards the stop,
     rising, and 100 % at the stage that ends the run."""
     cfg, res, _, _ = small_run
     lines = res.progress_lines
-    assert len(lines) == len(res.times)
+    opening = [ln for ln in lines if "stage " not in ln]
+    stages = [ln for ln in lines if "stage " in ln]
+    assert opening and all("settling" in ln or "outlet open" in ln for ln in opening)
+    assert len(stages) == len(res.times)
     done = [float(ln.split(" % done")[0].split()[-1]) for ln in lines]
+    assert done == sorted(done) and max(done[: len(opening)]) <= 5.0
+    done = done[len(opening):]
     m0 = res.vessel_mass[0]
-    expected = [100 * (1 - m / m0) / (1 - cfg.stop_mass_fraction) for m in res.vessel_mass]
+    expected = [5 + 95 * (1 - m / m0) / (1 - cfg.stop_mass_fraction) for m in res.vessel_mass]
     assert done[:-1] == pytest.approx(expected[:-1], abs=0.051)
-    assert done[-1] == 100.0 and done == sorted(done)
+    assert done[-1] == 100.0
     assert "stage 2:" in lines[-1] and "ETA" in lines[-1]
 
 

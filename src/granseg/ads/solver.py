@@ -16,6 +16,7 @@ material cells before transport (see :mod:`granseg.ads.grid`); the schemes are i
 
 from __future__ import annotations
 
+import math
 import tempfile
 import time as _time
 from dataclasses import replace
@@ -330,11 +331,20 @@ class _Progress:
         eta = el * (self.t_end - t) / t if t > 0 else float("inf")
         self.fn({"t": t, "t_end": self.t_end, "steps": steps, "elapsed_s": el, "eta_s": eta})
 
-    def steady(self, iteration, rate):
-        """An iteration of the implicit steady solve (its total is not known in advance)."""
+    def steady(self, iteration, rate, tol):
+        """An iteration of the implicit steady solve. Its iteration count is not known in
+        advance; the fraction done is the share of the residual's reduction achieved on a log
+        scale, ``log(r0 / r_min) / log(r0 / tol)`` (``r0`` the first residual, ``r_min`` the
+        smallest so far), an estimate: the residual can stall before it falls again."""
+        if iteration == 0:
+            self._r0 = self._rmin = rate
+        self._rmin = min(self._rmin, rate)
         if isinstance(self.fn, Progress):
-            self.fn(0.0, f"implicit steady iteration {iteration}, max|dc/dt| = {rate:.3g} 1/s",
-                    force=True)
+            span = math.log(self._r0 / tol) if self._r0 > tol > 0 else 0.0
+            f = math.log(self._r0 / self._rmin) / span if span > 0 else 1.0
+            self.fn(min(max(f, 0.0), 1.0),
+                    f"implicit steady iteration {iteration}, max|dc/dt| = {rate:.3g} of "
+                    f"{tol:.3g} 1/s", force=True)
         elif self.fn is not None:
             self.fn({"t": float("nan"), "t_end": self.t_end, "steps": iteration,
                      "elapsed_s": _time.perf_counter() - self.start, "eta_s": float("nan"),
@@ -476,7 +486,8 @@ def solve(
             )
         from .steady import pseudo_transient
 
-        implicit = pseudo_transient(stepper, c, tol=tol, progress=report.steady)
+        implicit = pseudo_transient(stepper, c, tol=tol,
+                                    progress=lambda it, r: report.steady(it, r, tol))
         t, steps, steady_time = t_end, implicit["iterations"], "not resolved (implicit solve)"
         record(t_end)
     # steps never straddle flow sample times (the volume-change fields are per interval)

@@ -591,20 +591,13 @@ class AxisymFlow:
 
 def solve_sparse(A, b):
     """Direct sparse solve: PARDISO (pypardiso) if importable, else SuperLU on CSC."""
-    import os
-
     import scipy.sparse.linalg as spla
 
-    if os.environ.get("GRANSEG_SUPERLU"):
-        return spla.spsolve(A.tocsc(), b)
     try:
         import pypardiso
     except ImportError:  # pragma: no cover - pypardiso is part of the locked environment
         return spla.spsolve(A.tocsc(), b)
-    x = pypardiso.spsolve(A.tocsr(), b)
-    if os.environ.get("GRANSEG_LINCHECK"):
-        print("linear residual", np.linalg.norm(A @ x - b) / np.linalg.norm(b))
-    return x
+    return pypardiso.spsolve(A.tocsr(), b)
 
 
 def format_history(history) -> str:

@@ -517,7 +517,7 @@ def _eps_for(params, lam):
 
 
 def solve_drum(params: DrumParameters = DrumParameters(), verbose: bool = False,
-               progress=None) -> DrumSolution:
+               progress=None, warm_start: DrumSolution | None = None) -> DrumSolution:
     """Steady drum flow with a computed free surface.
 
     The state is marched in time from solid-body rotation under a straight surface (implicit Euler
@@ -525,9 +525,16 @@ def solve_drum(params: DrumParameters = DrumParameters(), verbose: bool = False,
     step, then remeshed) until the surface is a streamline to ``kinematic_tol``. A final steady
     Newton solve on the last surface gives the exported state.
 
-    ``progress`` (a :class:`granseg.progress.Progress`) hears the continuation as the first
-    fifth of the work and then the surface steps by the kinematic residual's way, on a log
-    scale, from its first value down to ``kinematic_tol``.
+    With ``warm_start_size`` coarser than ``size_surface`` the run starts from the surface of
+    a solve on the coarser mesh; ``warm_start`` passes that solve in when it exists already
+    (a mesh study's coarse level), so it is not repeated.
+
+    ``progress`` (a :class:`granseg.progress.Progress`) hears the coarse warm start as the
+    first 40 % of the work (its measured share of the wall time on the default drum), then the
+    continuation levels (60 % of a warm-started solve, 30 % of a cold one: a warm-started surface
+    is nearly steady, so its few surface steps cost less than the continuation) and the surface
+    steps by the kinematic residual's way, on a log scale, from its first value down to
+    ``kinematic_tol``.
 
     Raises
     ------
@@ -540,11 +547,15 @@ def solve_drum(params: DrumParameters = DrumParameters(), verbose: bool = False,
     surface = initial_surface(params)
     coarse = None
     if params.warm_start_size is not None and params.warm_start_size > params.size_surface:
-        coarse = solve_drum(replace(params, size_surface=params.warm_start_size,
-                                    warm_start_size=None), verbose=verbose,
-                            progress=None if progress is None else progress.span(
-                                0.0, 0.3, f"warm start, h = {params.warm_start_size:g} m"))
-        progress = None if progress is None else progress.span(0.3, 1.0)
+        coarse_params = replace(params, size_surface=params.warm_start_size, warm_start_size=None)
+        if (warm_start is not None
+                and replace(warm_start.params, warm_start_size=None) == coarse_params):
+            coarse = warm_start
+        else:
+            coarse = solve_drum(coarse_params, verbose=verbose,
+                                progress=None if progress is None else progress.span(
+                                    0.0, 0.4, f"warm start, h = {params.warm_start_size:g} m"))
+            progress = None if progress is None else progress.span(0.4, 1.0)
         surface = _restore_area(_redistribute(coarse.surface, surface.shape[0], R),
                                 params.fill_fraction * np.pi * R**2, R)
     area_target = params.fill_fraction * np.pi * R**2
@@ -573,6 +584,7 @@ def solve_drum(params: DrumParameters = DrumParameters(), verbose: bool = False,
     drum, problem = _build(params, surface, lams[0])
     u, p = _initial_state(params, drum, problem)
     schedule = [(lam, etas[0]) for lam in lams] + [(lams[-1], e) for e in etas[1:]]
+    share = 0.6 if coarse is not None else 0.3  # the continuation's share of this solve's work
     for i, (lam, eta_min) in enumerate(schedule):
         problem.rheology = replace(params, viscosity_min=eta_min).make_rheology(lam)
         problem.walls[0].slip_regularisation = _eps_for(params, lam)
@@ -584,7 +596,7 @@ def solve_drum(params: DrumParameters = DrumParameters(), verbose: bool = False,
                 f"{r.iterations} Newton iterations")
         if verbose:
             print(line)
-        report(progress, 0.2 * (i + 1) / len(schedule), line)
+        report(progress, share * (i + 1) / len(schedule), line)
     t = 0.0
     steps = 0
     remeshes = 0
@@ -601,7 +613,8 @@ def solve_drum(params: DrumParameters = DrumParameters(), verbose: bool = False,
             print(f"{line}, {time.perf_counter() - t0:.1f} s")
         res_first = history["kinematic_residual"][0]
         way = np.log(res_first / params.kinematic_tol) if res_first > params.kinematic_tol else 1.0
-        report(progress, 0.2 + 0.8 * np.clip(np.log(res_first / res_k) / way, 0.0, 1.0), line)
+        report(progress, share + (1.0 - share) * np.clip(np.log(res_first / res_k) / way, 0.0, 1.0),
+               line)
         if res_k < params.kinematic_tol and steps >= params.min_steps:
             break
         if steps >= params.max_surface_steps:
@@ -873,10 +886,14 @@ def mesh_study(params: DrumParameters, sizes, n_points: int = 10, verbose: bool 
     # each level's share of the work: its element count, ~ 1/h^2
     ends = np.cumsum([h**-2 for h in sizes]) / np.sum([h**-2 for h in sizes])
     rows = []
+    solved = {}  # a level that is another level's warm start is solved once
     for i, h in enumerate(sizes):
         part = None if progress is None else progress.span(
             ends[i - 1] if i else 0.0, ends[i], f"level {i + 1} of {len(sizes)}, h = {h:g} m")
-        sol = solve_drum(replace(params, size_surface=h), verbose=verbose, progress=part)
+        level = replace(params, size_surface=h)
+        warm = None if level.warm_start_size is None else solved.get(level.warm_start_size)
+        sol = solve_drum(level, verbose=verbose, progress=part, warm_start=warm)
+        solved[h] = sol
         t, n, mid, L, s, _ = surface_frame(sol)
         prof = surface_profile(sol, n_stations=n_points)
         xs = np.linspace(-0.9 * L, 0.9 * L, n_points)
@@ -890,16 +907,6 @@ def mesh_study(params: DrumParameters, sizes, n_points: int = 10, verbose: bool 
     rows[-1]["difference_to_finer"] = None
     return {"levels": rows, "metric": "mean |u_coarse - u_fine| / mean |u_fine| at "
             f"{n_points} surface stations"}
-
-
-def write_mesh_study(study: dict, path) -> Path:
-    """Table 1 as CSV (atomic)."""
-    lines = ["size_surface_m,elements,wall_time_s,delta0_m,difference_to_finer"]
-    for r in study["levels"]:
-        d = "" if r["difference_to_finer"] is None else f"{r['difference_to_finer']:.6g}"
-        lines.append(f"{r['size_surface_m']:.6g},{r['elements']},{r['wall_time_s']:.3f},"
-                     f"{r['delta0_m']:.6g},{d}")
-    return gio.write_text("\n".join(lines) + "\n", path)
 
 
 def params_from_config(scene: dict, **overrides) -> DrumParameters:

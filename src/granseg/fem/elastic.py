@@ -436,8 +436,8 @@ def drum_check(sol: fd.DrumSolution, youngs_modulus: float, poisson_ratio: float
 def run_check(native_path, summary_path, material: dict, settings: dict,
               progress=None) -> dict:
     """Both checks of a stored drum run (``solve_flow``'s ``native.vtu`` and ``summary.json``;
-    ``progress``, a :class:`granseg.progress.Progress`, hears the drum cases as 90 % of the
-    work and the layer as the rest).
+    ``progress``, a :class:`granseg.progress.Progress`, hears the drum cases as half the work
+    and the layer's two start-up runs as the other half, their measured shares).
 
     Parameters
     ----------
@@ -469,13 +469,14 @@ def run_check(native_path, summary_path, material: dict, settings: dict,
                    settings["exaggerated_dilation_angle"], picard_tol=settings["picard_tol"],
                    picard_max_iter=int(settings["picard_max_iter"]),
                    newton_tol=settings["newton_tol"],
-                   progress=None if progress is None else progress.span(0.0, 0.9))
+                   progress=None if progress is None else progress.span(0.0, 0.5))
     d["restored_residual"] = restored_residual
     ls = settings["layer"]
     summ = json.loads(Path(summary_path).read_text())
     layer = evp_layer.layer_from_drum(summ, E, nu, cells=int(ls["cells"]))
     times = evp_layer.time_grid(ls["dt_initial"], ls["dt_growth"], ls["dt_max"], ls["t_end"])
-    lay = evp_layer.compare(layer, times)
+    lay = evp_layer.compare(layer, times, progress=None if progress is None else progress.span(
+        0.5, 1.0, "1-D layer"))
     report(progress, 1.0, "layer compared", force=True)
     return {"scene": "drum", "native": str(native_path), "summary": str(summary_path),
             "youngs_modulus_Pa": E, "poisson_ratio": nu, "dilation_angle_deg": psi,

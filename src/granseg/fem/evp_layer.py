@@ -56,6 +56,7 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import spsolve
 
 from ..errors import ConvergenceError, ParameterError
+from ..progress import members, report
 from .rheology import DruckerPrager
 
 
@@ -245,8 +246,9 @@ def time_grid(dt_initial: float, dt_growth: float, dt_max: float, t_end: float) 
     return np.asarray(t)
 
 
-def simulate(layer: Layer, model: str, times: np.ndarray):
-    """Start-up from rest: nodal velocities (len(times), N + 1) (m s-1) and Newton iterations."""
+def simulate(layer: Layer, model: str, times: np.ndarray, progress=None):
+    """Start-up from rest: nodal velocities (len(times), N + 1) (m s-1) and Newton iterations
+    (``progress``, a :class:`granseg.progress.Progress`, hears the share of steps done)."""
     if model not in ("rigid", "evp"):
         raise ParameterError(f"model must be rigid or evp, got {model!r}")
     n = layer.cells
@@ -257,6 +259,8 @@ def simulate(layer: Layer, model: str, times: np.ndarray):
         x, it = _newton(layer, model, x.copy(), x, times[k] - times[k - 1])
         its += it
         out[k, 1:] = x[:n]
+        report(progress, k / (len(times) - 1), f"{model} step {k} of {len(times) - 1}, "
+               f"t = {times[k]:.3g} s")
     return out, its, x
 
 
@@ -295,11 +299,14 @@ def exact_steady(layer: Layer, samples: int = 4001) -> np.ndarray:
     return np.interp(layer.y_nodes, y, u)
 
 
-def compare(layer: Layer, times: np.ndarray) -> dict:
-    """Both models on the same grid and time grid; the figures of the comparison (SI units)."""
+def compare(layer: Layer, times: np.ndarray, progress=None) -> dict:
+    """Both models on the same grid and time grid; the figures of the comparison (SI units).
+    ``progress`` (a :class:`granseg.progress.Progress`) hears the rigid run as a third of the
+    work and the elasto-viscoplastic one (twice the unknowns) as the rest."""
     t0 = time.perf_counter()
-    u_r, its_r, x_r = simulate(layer, "rigid", times)
-    u_e, its_e, x_e = simulate(layer, "evp", times)
+    rigid, evp = members(progress, [1, 2], ["rigid", "elasto-viscoplastic"])
+    u_r, its_r, x_r = simulate(layer, "rigid", times, progress=rigid)
+    u_e, its_e, x_e = simulate(layer, "evp", times, progress=evp)
     s_r, _ = steady(layer, "rigid", x_r)
     s_e, gp = steady(layer, "evp", x_e)
     ex = exact_steady(layer)

@@ -542,7 +542,7 @@ def _limit_outlet_approach(cfg: HopperConfig, surf, vel, dt: float) -> float:
 
 def run_discharge(cfg: HopperConfig, *, keep_snapshots: bool = True, log=None,
                   surface=None, stop_on_failure: bool = False,
-                  progress=None) -> DischargeResult:
+                  progress=None, opening_share: float = 0.05) -> DischargeResult:
     """Settle, open the outlet and discharge until ``stop_mass_fraction`` of the mass remains
     (or the flow stops, see :func:`_end_reason`).
 
@@ -567,7 +567,12 @@ def run_discharge(cfg: HopperConfig, *, keep_snapshots: bool = True, log=None,
         (recorded in ``end_reason``) instead of raising; without it only stages after the cut
         at the orifice plane may end the run so. The opening solve always raises.
     progress : granseg.progress.Progress, optional
-        Hears each stage: the fraction of the load discharged towards ``stop_mass_fraction``.
+        Hears the settling and the opening solve (their continuation levels) as the first
+        ``opening_share`` of the work, then each stage: the fraction of the load discharged
+        towards ``stop_mass_fraction``.
+    opening_share : float
+        Share of the work spent settling and opening the outlet: small for a full discharge
+        of hundreds of stages, about half for a short run (the Beverloo study).
 
     Returns
     -------
@@ -581,14 +586,17 @@ def run_discharge(cfg: HopperConfig, *, keep_snapshots: bool = True, log=None,
                                                                                     float)
     step_h = cfg.step_height if cfg.step_height is not None else 0.06 * cfg.fill_height
     mesh = hopper_mesh(g, cfg.mesh_size, surface=surf, outlet_refine=cfg.outlet_refine)
+    settling, opening, progress = members(
+        progress, [0.1 * opening_share, 0.9 * opening_share, 1.0 - opening_share],
+        ["settling", "outlet open", ""])
     # settle: outlet closed
-    flow_c, x, _ = solve_stage(cfg, mesh, closed=True)
+    flow_c, x, _ = solve_stage(cfg, mesh, closed=True, progress=settling)
     u, _ = flow_c.split(x)
     res.settle_velocity = float(np.max(np.abs(u)))
     say(f"settled: max |u| = {res.settle_velocity:.3e} m/s, {mesh.nelements} elements")
     # open the outlet
     flow = _flow(cfg, mesh)
-    flow, x, its = solve_stage(cfg, mesh, flow.project(x))
+    flow, x, its = solve_stage(cfg, mesh, flow.project(x), progress=opening)
     t = 0.0
     discharged = 0.0
     m0 = cfg.density * axisym_volume(mesh)
@@ -882,13 +890,6 @@ def load_result(path) -> DischargeResult:
     return res
 
 
-def run_hopper_scene(scene: str, fields_path, *, log=None, **overrides) -> dict:
-    """Run scene ``hopper55`` / ``hopper15`` and write all outputs (:func:`write_outputs`)."""
-    cfg = scene_config(scene, **overrides)
-    res = run_discharge(cfg, log=log)
-    return write_outputs(res, fields_path, scene)
-
-
 # --------------------------------------------------------------------------------------------
 # studies
 # --------------------------------------------------------------------------------------------
@@ -923,7 +924,7 @@ def beverloo_study(cfg: HopperConfig, diameters=(0.020, 0.025, 0.030), *, k: flo
         part = None if progress is None else progress.part(
             i, len(diameters), f"outlet {i + 1} of {len(diameters)}, D0 = {D0 * 1e3:.1f} mm")
         r = run_discharge(c, keep_snapshots=False, log=log, stop_on_failure=True,
-                          progress=part)
+                          progress=part, opening_share=0.5)
         if len(r.rates) < 2:
             raise ConvergenceError(f"Beverloo study, outlet_diameter={D0!r}: only the opening "
                                    f"converged ({r.end_reason})")

@@ -10,8 +10,6 @@ import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
 
-from .. import hopper_ads
-
 
 def curves(curves, reference=None, *, title: str, reference_label: str | None = None,
            compare=None):
@@ -157,8 +155,3 @@ def geometry_comparison(pairs):
         ax.set_ylabel("x_i / x_f")
         ax.legend(fontsize=7)
     return fig, rows
-
-
-def read_curve(path):
-    """``(m, x, header)`` of a curve CSV (re-exported for scripts)."""
-    return hopper_ads.read_curve_csv(path)
