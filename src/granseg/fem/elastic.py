@@ -81,7 +81,7 @@ from skfem.helpers import dot
 from ..errors import ConvergenceError, ParameterError
 from ..progress import members, report
 from . import drum as fd
-from . import export
+from . import evp_layer, export
 from .mesh import DrumMesh
 
 
@@ -433,6 +433,23 @@ def drum_check(sol: fd.DrumSolution, youngs_modulus: float, poisson_ratio: float
     return out
 
 
+def layer_from_drum(summary: dict, youngs_modulus: float, poisson_ratio: float,
+                    cells: int = 100) -> evp_layer.Layer:
+    """The 1-D layer (:class:`granseg.fem.evp_layer.Layer`) of a drum run: ``H = delta0_m``,
+    ``theta = repose_angle_deg`` and the rheology of ``summary.json``;
+    ``G = E / (2 (1 + nu))``."""
+    known = fd.DrumParameters.__dataclass_fields__
+    pr = fd.DrumParameters(**{k: v for k, v in summary["parameters"].items() if k in known})
+    if pr.rheology != "drucker_prager":
+        raise ParameterError(f"the EVP layer uses the Drucker-Prager rheology, got "
+                             f"{pr.rheology!r}")
+    return evp_layer.Layer(depth=float(summary["delta0_m"]),
+                           angle_deg=float(summary["repose_angle_deg"]),
+                           density=pr.density, gravity=pr.gravity, rheology=pr.make_rheology(),
+                           shear_modulus=shear_modulus(youngs_modulus, poisson_ratio),
+                           cells=int(cells))
+
+
 def run_check(native_path, summary_path, material: dict, settings: dict,
               progress=None) -> dict:
     """Both checks of a stored drum run (``solve_flow``'s ``native.vtu`` and ``summary.json``;
@@ -456,8 +473,6 @@ def run_check(native_path, summary_path, material: dict, settings: dict,
         ``drum`` (:func:`drum_check`), ``layer`` (:func:`granseg.fem.evp_layer.compare`), the
         inputs and the wall time (s).
     """
-    from . import evp_layer
-
     t0 = time.perf_counter()
     E = float(material["youngs_modulus"])
     nu = float(material["poisson_ratio"])
@@ -473,7 +488,7 @@ def run_check(native_path, summary_path, material: dict, settings: dict,
     d["restored_residual"] = restored_residual
     ls = settings["layer"]
     summ = json.loads(Path(summary_path).read_text())
-    layer = evp_layer.layer_from_drum(summ, E, nu, cells=int(ls["cells"]))
+    layer = layer_from_drum(summ, E, nu, cells=int(ls["cells"]))
     times = evp_layer.time_grid(ls["dt_initial"], ls["dt_growth"], ls["dt_max"], ls["t_end"])
     lay = evp_layer.compare(layer, times, progress=None if progress is None else progress.span(
         0.5, 1.0, "1-D layer"))

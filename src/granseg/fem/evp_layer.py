@@ -42,8 +42,8 @@ time grid: ``dt`` grows geometrically from ``dt_initial`` by ``dt_growth`` up to
 (measured and reported as ``stiffness_rate_s-1``), far beyond an explicit step's reach. A final
 steady Newton solve (the time derivatives dropped) of each model gives the steady states compared.
 
-Public API: :class:`Layer`, :func:`layer_from_drum`, :func:`simulate`, :func:`steady`,
-:func:`exact_steady`, :func:`compare`.
+Public API: :class:`Layer` (a drum run's layer: :func:`granseg.fem.elastic.layer_from_drum`),
+:func:`simulate`, :func:`steady`, :func:`exact_steady`, :func:`compare`.
 """
 
 from __future__ import annotations
@@ -138,24 +138,6 @@ class Layer:
         rate = np.asarray(rate, float)
         eta, eg2, _ = self.rheology.viscosity(rate**2, self.pressure)
         return eta * rate, eta + 2.0 * rate**2 * eg2
-
-
-def layer_from_drum(summary: dict, youngs_modulus: float, poisson_ratio: float,
-                    cells: int = 100) -> Layer:
-    """The layer of a drum run: ``H = delta0_m``, ``theta = repose_angle_deg`` and the rheology
-    of ``summary.json``; ``G = E / (2 (1 + nu))``."""
-    from .drum import DrumParameters
-
-    known = DrumParameters.__dataclass_fields__
-    pr = DrumParameters(**{k: v for k, v in summary["parameters"].items() if k in known})
-    if pr.rheology != "drucker_prager":
-        raise ParameterError(f"the EVP layer uses the Drucker-Prager rheology, got "
-                             f"{pr.rheology!r}")
-    from .elastic import shear_modulus
-
-    return Layer(depth=float(summary["delta0_m"]), angle_deg=float(summary["repose_angle_deg"]),
-                 density=pr.density, gravity=pr.gravity, rheology=pr.make_rheology(),
-                 shear_modulus=shear_modulus(youngs_modulus, poisson_ratio), cells=int(cells))
 
 
 def _grad_matrix(n: int, h: float):
