@@ -23,6 +23,7 @@ import skfem
 from granseg import io as gio
 from granseg import metadata
 from granseg.fem import drum
+from granseg.studies import mesh_convergence
 
 
 def main(argv=None):
@@ -34,7 +35,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     params = drum.DrumParameters(rheology=args.rheology)
     t0 = time.perf_counter()
-    study = drum.mesh_study(params, args.sizes)
+    study = mesh_convergence.drum_mesh_study(params, args.sizes)
     out = {
         "machine": platform.platform(), "processor": platform.processor(),
         "cpu_count": os.cpu_count(), "omp_num_threads": os.environ.get("OMP_NUM_THREADS"),
@@ -45,7 +46,7 @@ def main(argv=None):
     }
     gio.write_text(json.dumps(out, indent=2) + "\n", args.out)
     for r in study["levels"]:
-        print(f"h={r['size_surface_m']:.4g} m  elements={r['elements']}  "
+        print(f"h={r['element_size_m']:.4g} m  elements={r['elements']}  "
               f"time={r['wall_time_s']:.1f} s  delta0={r['delta0_m'] * 1e3:.2f} mm  "
               f"diff={r['difference_to_finer']}")
 

@@ -1,10 +1,10 @@
-"""Beverloo fit and figure of the hopper discharge-rate study (granseg.fem.hopper)."""
+"""Beverloo fit and figure of the hopper discharge-rate study (granseg.studies.beverloo)."""
 
 import numpy as np
 import pytest
 
-from granseg.fem import hopper
 from granseg.plotting import fem as fem_plots
+from granseg.studies import beverloo
 
 RHO, G, D = 1500.0, 9.8, 2.24e-3
 
@@ -16,7 +16,7 @@ def _rates(C, n, k, D0):
 @pytest.mark.parametrize("C, n", [(0.58, 2.5), (1.1, 2.3)])
 def test_fit_recovers_exact_power_law(C, n):
     D0 = np.array([0.020, 0.025, 0.030])
-    n_fit, c_fit, c25 = hopper._fit_beverloo(D0, _rates(C, n, 1.5, D0), RHO, G, 1.5, D)
+    n_fit, c_fit, c25 = beverloo.fit_beverloo(D0, _rates(C, n, 1.5, D0), RHO, G, 1.5, D)
     assert n_fit == pytest.approx(n, rel=1e-10)
     assert c_fit == pytest.approx(C, rel=1e-10)
     if n == 2.5:
@@ -28,7 +28,7 @@ def test_fit_recovers_exact_power_law(C, n):
 def test_fit_detects_wrong_empty_annulus():
     """Rates following k = 1.5 fitted with k = 0 give a steeper exponent than 5/2."""
     D0 = np.array([0.020, 0.025, 0.030])
-    n0, _, _ = hopper._fit_beverloo(D0, _rates(0.58, 2.5, 1.5, D0), RHO, G, 0.0, D)
+    n0, _, _ = beverloo.fit_beverloo(D0, _rates(0.58, 2.5, 1.5, D0), RHO, G, 0.0, D)
     assert n0 > 2.6
 
 

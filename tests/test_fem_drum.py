@@ -9,8 +9,9 @@ from skfem import Functional, MeshTri, asm
 from granseg import io as gio
 from granseg.errors import ConvergenceError, ParameterError
 from granseg.fem import drum as fd
+from granseg.fem.drum import solve as fd_solve
 from granseg.fem.forms import PlanarFlow, circle_wall, vector_dofs
-from granseg.fem.mesh import annulus
+from granseg.fem.mesh import annulus, drum_section
 from granseg.fem.rheology import DruckerPrager, Newtonian
 from granseg.progress import Progress
 
@@ -87,8 +88,8 @@ def test_coulomb_wall_stick_and_slip(mu_w, sticks):
 def test_nonconvergence_is_an_error():
     """A nonlinear drum solve cut to one Newton iteration raises ConvergenceError with history."""
     p = fd.DrumParameters(size_surface=0.012, regularisation=1.0)
-    drum, pr = fd._build(p, fd.initial_surface(p), 1.0)
-    u, pp = fd._initial_state(p, drum, pr)
+    drum, pr = fd_solve._build(p, fd.initial_surface(p), 1.0)
+    u, pp = fd_solve._initial_state(p, drum, pr)
     with pytest.raises(ConvergenceError, match="residuals") as info:
         pr.newton(u, pp, tol=1e-12, max_iter=1, u_scale=0.056)
     assert len(info.value.history) == 2
@@ -109,7 +110,7 @@ def test_initial_surface_area_and_mesh():
         p = fd.DrumParameters(fill_fraction=f, size_surface=0.01)
         X = fd.initial_surface(p)
         assert fd.section_area(X, p.radius) == pytest.approx(f * np.pi * p.radius**2, rel=1e-9)
-    dm = fd.drum_section(0.075, fd.initial_surface(fd.DrumParameters(size_surface=0.01)), 0.01)
+    dm = drum_section(0.075, fd.initial_surface(fd.DrumParameters(size_surface=0.01)), 0.01)
     assert set(dm.boundaries) == {"wall", "free_surface"}
     assert dm.area() == pytest.approx(0.5 * np.pi * 0.075**2, rel=0.02)
 

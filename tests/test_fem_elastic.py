@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from skfem import MeshTri
 
+from granseg import io as gio
 from granseg.errors import ConvergenceError, ParameterError
 from granseg.fem import drum as fd
 from granseg.fem import elastic as el
@@ -100,7 +101,7 @@ def test_uniform_source_flux_balance(coarse_drum):
     """A prescribed uniform source s0 in the drum: int u . n ds over the boundary equals
     s0 A to the solver tolerance (the material leaves through the free surface)."""
     sol, _ = coarse_drum
-    pr = fd._problem(sol.params, sol.drum, sol.params.regularisation)
+    pr = fd.flow_problem(sol.params, sol.drum, sol.params.regularisation)
     pr.deviatoric = True
     s0 = 0.05  # s-1
     net = pr.set_volume_source(lambda x: s0 + 0 * x[0])
@@ -137,12 +138,12 @@ def test_drum_check_detects_exaggerated_cases_and_bounds_the_paper_values(coarse
     # the solved-pressure variant agrees with the lithostatic one for the paper's values
     assert (c["paper_solved_pressure"]["velocity_change"]["l2_rel"]
             == pytest.approx(c["paper"]["velocity_change"]["l2_rel"], rel=0.05))
-    json.dumps(fd._finite(out), default=fd._json, allow_nan=False)
+    json.dumps(gio.strict_json(out), allow_nan=False)
 
 
 def test_unsettled_source_is_an_error(coarse_drum):
     sol, _ = coarse_drum
-    pr = fd._problem(sol.params, sol.drum, sol.params.regularisation)
+    pr = fd.flow_problem(sol.params, sol.drum, sol.params.regularisation)
     with pytest.raises(ParameterError, match="deviatoric"):
         el.solve_with_source(pr, sol.u, sol.p, el.bulk_modulus(E, NU), PSI)
     pr.deviatoric = True

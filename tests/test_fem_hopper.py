@@ -7,6 +7,7 @@ import pytest
 
 from granseg.errors import ConvergenceError, ParameterError
 from granseg.fem import hopper
+from granseg.fem.hopper import surface as hopper_surface
 from granseg.fem.hopper_mesh import HopperGeometry, axisym_volume, hopper_mesh
 from granseg.io import load_flow
 from granseg.progress import Progress
@@ -238,10 +239,10 @@ def test_surface_in_a_cylinder_slides_down_the_vertical_wall():
     rc = 0.01 + 0.06 * np.tan(np.radians(30.0))
     surf = np.column_stack([np.linspace(0.0, rc, 9), np.full(9, 0.15)])
     vel = np.vstack([np.zeros(9), np.full(9, -0.01)])  # (u_r, u_z) at the surface points
-    new = hopper._advance_surface(cfg, surf, vel, 1.0)
+    new = hopper_surface._advance_surface(cfg, surf, vel, 1.0)
     assert new[-1, 0] == pytest.approx(rc) and new[-1, 1] == pytest.approx(0.14)
     assert np.allclose(new[:, 1], 0.14)
     low = np.column_stack([np.linspace(0.0, rc, 9), np.full(9, 0.065)])
-    new = hopper._advance_surface(cfg, low, vel, 1.0)
+    new = hopper_surface._advance_surface(cfg, low, vel, 1.0)
     assert new[-1, 1] == pytest.approx(0.055)
     assert new[-1, 0] == pytest.approx(float(g.wall_radius(0.055)))

@@ -154,7 +154,8 @@ def test_the_lists_the_rules_used_to_keep_by_hand_missed_these():
     assert {"granseg.fem.axisym", "granseg.fem.forms", "granseg.metadata"} <= modules(
         "solve_flow.py")
     assert "granseg.fem.hopper" not in modules("solve_flow.py")
-    assert "granseg.hopper_ads" in modules("plot_figure_09.py")
+    assert "granseg.hopper_ads" in modules("calibrate_percolation_length.py")
+    assert "granseg.hopper_ads" not in modules("plot_figure_09.py")  # it plots a JSON only
     assert "granseg.fem.drum" not in modules("solve_hopper_flow.py")
 
 
@@ -205,7 +206,7 @@ def test_a_code_edit_reruns_the_jobs_that_import_it_and_only_them(workdir):  # n
     shutil.copytree(ROOT / "src" / "granseg", src / "granseg",
                     ignore=shutil.ignore_patterns("__pycache__"))
     env = {"PYTHONPATH": str(src)}
-    solver, other = src / "granseg/ads/steady.py", src / "granseg/fem/hopper.py"
+    solver, other = src / "granseg/ads/steady.py", src / "granseg/fem/hopper/solve.py"
     jobs = {"generate_flow_field.py", "solve_segregation.py", "plot_figure_06.py"}
     importers = {s for s in jobs if "granseg.ads.steady" in modules(s)}
     assert importers == {"solve_segregation.py"}

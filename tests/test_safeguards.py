@@ -67,10 +67,11 @@ def test_paper_scheme_records_its_clipping():
 def test_newton_non_finite_start_is_an_error_with_history():
     """Newton started from a non-finite state stops at once (it used to report convergence)."""
     from granseg.fem import drum as fd
+    from granseg.fem.drum import solve as fd_solve
 
     p = fd.DrumParameters(size_surface=0.015, regularisation=1.0)
-    dm, pr = fd._build(p, fd.initial_surface(p), 1.0)
-    u, pp = fd._initial_state(p, dm, pr)
+    dm, pr = fd_solve._build(p, fd.initial_surface(p), 1.0)
+    u, pp = fd_solve._initial_state(p, dm, pr)
     u = u.copy()
     u[pr.free[: pr.nu]] = np.nan
     with pytest.raises(ConvergenceError, match="not finite.*residuals") as info:

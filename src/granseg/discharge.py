@@ -123,7 +123,7 @@ def rate_ratio_range(theta_a: float, theta_b: float, phi_d=ROSE_TANAKA_PHI_D) ->
 
 def compare_rates(studies: list[dict]) -> list[dict]:
     """The model's rate ratio between hoppers of different cone angles at each common outlet
-    (records of :func:`granseg.fem.hopper.beverloo_study` with ``half_angle_deg`` and
+    (records of :func:`granseg.studies.beverloo.beverloo_study` with ``half_angle_deg`` and
     ``scene``), the shallower cone over the steeper, beside :func:`rate_ratio_range`."""
     out = []
     by_angle = sorted(studies, key=lambda s: s["half_angle_deg"])

@@ -16,6 +16,7 @@ over the target only once complete, so an interrupted run never leaves a file th
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import re
 import tempfile
@@ -81,6 +82,30 @@ def write_text(text: str, path: str | Path) -> Path:
     with atomic_path(path) as tmp:
         tmp.write_text(text)
     return Path(path)
+
+
+def strict_json(obj):
+    """``obj`` made writable as strict JSON: numpy scalars and arrays as Python numbers and
+    lists, tuples as lists, NaN as ``None`` (JSON ``null``: no value), and +-inf as the strings
+    ``"inf"`` / ``"-inf"`` (a bound that does not exist, e.g. no viscosity cap)."""
+    if isinstance(obj, dict):
+        return {str(k): strict_json(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [strict_json(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return strict_json(obj.tolist())
+    if isinstance(obj, np.generic):
+        obj = obj.item()
+    if isinstance(obj, float) and not np.isfinite(obj):
+        return None if np.isnan(obj) else ("inf" if obj > 0 else "-inf")
+    if obj is None or isinstance(obj, bool | int | float | str):
+        return obj
+    return str(obj)
+
+
+def write_json(obj, path: str | Path, indent: int | None = 2) -> Path:
+    """Write ``obj`` as strict JSON (:func:`strict_json`) atomically."""
+    return write_text(json.dumps(strict_json(obj), indent=indent, allow_nan=False) + "\n", path)
 
 
 def write_csv(rows, path: str | Path, columns=None) -> Path:

@@ -1,5 +1,5 @@
 """Beverloo study of a hopper: steady-phase FEM discharge rate W for several outlet diameters
-and the fit W = C rho sqrt(g) (D0 - k d)^n (granseg.fem.hopper.beverloo_study)."""
+and the fit W = C rho sqrt(g) (D0 - k d)^n (granseg.studies.beverloo)."""
 
 import dataclasses
 import json
@@ -7,15 +7,16 @@ import json
 from granseg import config, io
 from granseg.fem import hopper
 from granseg.progress import Progress
+from granseg.studies import beverloo
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 log = config.log_to(sm.log[0], verbose=sm.config.get("verbose", False))
 p = sm.params.study
 cfg = dataclasses.replace(hopper.HopperConfig(**sm.params.hopper),
                           particle_diameter=float(sm.params.particle_diameter))
-study = hopper.beverloo_study(cfg, diameters=tuple(p["diameters"]), k=float(p["k"]),
-                              discharged_fraction=float(p["discharged_fraction"]), log=log.info,
-                              progress=Progress(log.info))
+study = beverloo.beverloo_study(cfg, diameters=tuple(p["diameters"]), k=float(p["k"]),
+                                discharged_fraction=float(p["discharged_fraction"]),
+                                log=log.info, progress=Progress(log.info))
 study.update(scene=sm.wildcards.scene, half_angle_deg=cfg.half_angle_deg,
              rheology=cfg.rheology, assumed=hopper.ASSUMED)
 for d, w, b in zip(study["outlet_diameters_m"], study["discharge_rates_kg_s"],

@@ -147,7 +147,7 @@ def restore_drum(native_path, summary_path) -> fd.DrumSolution:
     if mesh.p[0, sv[0]] > mesh.p[0, sv[-1]]:
         sv = sv[::-1]
     dm = DrumMesh(mesh, boundaries, sv, R)
-    problem = fd._problem(params, dm, params.regularisation)
+    problem = fd.flow_problem(params, dm, params.regularisation)
     b = problem.ubasis
     u = np.zeros(b.N)
     for c in range(2):
@@ -355,7 +355,7 @@ def drum_check(sol: fd.DrumSolution, youngs_modulus: float, poisson_ratio: float
     """
     t0 = time.perf_counter()
     params = sol.params
-    problem = fd._problem(params, sol.drum, params.regularisation)
+    problem = fd.flow_problem(params, sol.drum, params.regularisation)
     problem.deviatoric = True
     u_scale = params.omega * params.radius
     r0 = problem.newton(sol.u, sol.p, tol=newton_tol, max_iter=30, u_scale=u_scale)
@@ -501,8 +501,7 @@ def run_check(native_path, summary_path, material: dict, settings: dict,
 
 
 def write_check(result: dict, path) -> Path:
-    """The check as strict JSON (non-finite numbers as strings), atomically."""
+    """The check as strict JSON (:func:`granseg.io.write_json`), atomically."""
     from .. import io as gio
 
-    return gio.write_text(json.dumps(fd._finite(result), indent=1, default=fd._json,
-                                     allow_nan=False) + "\n", path)
+    return gio.write_json(result, path, indent=1)

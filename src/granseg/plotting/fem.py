@@ -17,6 +17,8 @@ import matplotlib.pyplot as plt
 import matplotlib.ticker as mticker
 import numpy as np
 
+from . import save_figure
+
 NO_DEM = "DEM surface velocity (Schlick et al. 2015): data not available"
 
 
@@ -167,7 +169,7 @@ SUMMARY_COLUMNS = [("quantity", "quantity"), ("value", "value"), ("unit", "unit"
 
 def beverloo_figure(studies: list[dict], ratios: list[dict] | None = None):
     """(a) Steady-phase FEM discharge rate W against ``D0 - k d`` for each hopper study
-    (records of :func:`granseg.fem.hopper.beverloo_study`), log-log, with Beverloo's law at
+    (records of :func:`granseg.studies.beverloo.beverloo_study`), log-log, with Beverloo's law at
     C = 0.58 and its ±30 % band (the acceptance band), Hagen's free-fall arch (mean orifice speed
     √(g D0) over the whole orifice at bulk density, Fr = 1), and each study's fitted exponent,
     C at exponent 5/2 and orifice Froude number Fr = W / (ρ π D0²/4 √(g D0)).
@@ -257,3 +259,34 @@ def _froude_panel(ax, studies, ratios):
     ax.set_ylabel("orifice Froude number W / (rho pi D0^2/4 sqrt(g D0))")
     ax.set_title("(b) Orifice Froude number against the correlations", fontsize=10)
     ax.legend(fontsize=6, loc="center left", bbox_to_anchor=(1.0, 0.5))
+
+
+def hopper_speed(res, path, stages=None) -> Path:
+    """PNG of the velocity magnitude on the FEM mesh of a hopper discharge
+    (:class:`granseg.fem.hopper.DischargeResult`) at selected stages, mirrored about the axis."""
+    import matplotlib
+    import matplotlib.tri as mtri
+
+    cfg = res.config
+    n = len(res.snapshots)
+    stages = [0, n // 2, n - 1] if stages is None else stages
+    stages = sorted(set(s for s in stages if 0 <= s < n))
+    fig, axes = plt.subplots(1, len(stages), figsize=(3.6 * len(stages) + 1.0, 3.4),
+                             squeeze=False, layout="constrained")
+    vmax = max(float(np.max(np.hypot(*res.snapshots[s].velocity.T))) for s in stages)
+    for ax, s in zip(axes[0], stages, strict=True):
+        snap = res.snapshots[s]
+        speed = np.hypot(snap.velocity[:, 0], snap.velocity[:, 1])
+        norm = matplotlib.colors.LogNorm(vmin=max(vmax * 1e-4, 1e-9), vmax=vmax)
+        for sign in (1, -1):
+            tri = mtri.Triangulation(sign * snap.points[:, 0], snap.points[:, 1], snap.triangles)
+            cs = ax.tripcolor(tri, np.maximum(speed, vmax * 1e-4), shading="gouraud", norm=norm,
+                              cmap="viridis")
+        ax.set_aspect("equal")
+        ax.set_title(f"t = {res.times[s]:.2f} s, W = {res.rates[s]:.3f} kg/s", fontsize=9)
+        ax.set_xlabel("r (m)")
+    axes[0][0].set_ylabel("z (m)")
+    fig.colorbar(cs, ax=axes[0].tolist(), label="|u| (m/s)", shrink=0.8)
+    fig.suptitle(f"{cfg.half_angle_deg:g}° hopper, D0 = {cfg.outlet_diameter * 1e3:g} mm "
+                 f"(assumed), index = {res.index[0]:.3f}", fontsize=10)
+    return save_figure(fig, path, dpi=130)[0]

@@ -14,13 +14,13 @@ favoured by its own reference: the default scheme and the paper's scheme, both o
 grid. :func:`equal_time_ratio` interpolates ``log(error)`` against ``log(wall time)`` piecewise
 linearly per scheme and returns the ratio of two schemes' errors at equal wall times.
 
-FEM drum. :func:`granseg.fem.drum.solve_drum` at a series of element sizes; velocity error
-against the finest level by the paper's Table 1 metric (``mean |u_c - u_f| / mean |u_f|`` of the
-surface speed at 10 stations, :func:`granseg.fem.drum.mesh_study`) and by the relative L2 norm
-of the velocity field exported to one common contract grid (cells that are material at both
-levels); then the ADS steady state on each level's export (same grid, default scheme, implicit
-steady solver) and the mean absolute difference of its centre-line c_s profile to the finest
-level's, on common depths ``delta / R0``.
+FEM drum. :func:`granseg.fem.drum.solve_drum` at a series of element sizes; velocity error against
+the finest level by the paper's Table 1 metric (``mean |u_c - u_f| / mean |u_f|`` of the surface
+speed at 10 stations, :func:`granseg.studies.mesh_convergence.averaged_difference`) and by the
+relative L2 norm of the velocity field exported to one common contract grid (cells that are material
+at both levels); then the ADS steady state on each level's export (same grid, default scheme,
+implicit steady solver) and the mean absolute difference of its centre-line c_s profile to the
+finest level's, on common depths ``delta / R0``.
 """
 
 from __future__ import annotations
@@ -36,6 +36,7 @@ from ..ads import DEFAULT_SCHEME, solve, verification
 from ..flows import analytic
 from ..progress import members, report
 from .common import Timer, label, warm_up
+from .mesh_convergence import averaged_difference
 
 PAPER_SCHEME = "liu-lax-wendroff"
 
@@ -322,7 +323,7 @@ def fem_levels(sizes, *, base=None, grid_spacing: float = 2.5e-3, diffusivity: f
                       lv["flow"].velocity_y[0] - fine["flow"].velocity_y[0])
         uf = np.hypot(fine["flow"].velocity_x[0], fine["flow"].velocity_y[0])
         l2 = float(np.sqrt(np.sum(du[m] ** 2) / np.sum(uf[m] ** 2)))
-        table1 = float(np.mean(np.abs(lv["u_s"] - fine["u_s"])) / np.mean(np.abs(fine["u_s"])))
+        table1 = averaged_difference(lv["u_s"], fine["u_s"])
         depth = np.linspace(-0.95, -0.02, 48)
         ca = np.interp(depth, lv["profile"][0][::-1], lv["profile"][1][::-1])
         cf = np.interp(depth, fine["profile"][0][::-1], fine["profile"][1][::-1])
