@@ -21,8 +21,18 @@ into the fixed part (start-up, imports, set-up, loading the compiled kernels: a 
 and the marching; plus a default run with an empty numba cache (compile time). Writes
 ``benchmarks/results/ads_cli.csv``.
 
+``--hopper`` instead times the moving-material stepper of the hopper discharges
+(:class:`granseg.ads.stepping.FVVariableStepper`) on a hopper flow file (default
+``results/hopper55/flow/fields.nc``, the S-sweep case: D = 2.5 mm^2/s, S = 2 mm, x_f = 0.1,
+axisymmetric; ``--refine 2`` for the synthetic twin's grid): the NumPy form of the step
+(``step_reference``) and the compiled step (``step``) march the same steps from t = 0 to
+``--t-end`` side by side, alternating in blocks of ``--block`` simulated seconds so both see
+the same machine load; per-step wall and CPU time, their ratio, and the largest difference of
+the two states (0: the same to the last bit). Writes ``benchmarks/results/ads_hopper.csv``.
+
 Usage: ``python benchmarks/run.py [--n 500] [--steady-tol 1e-2 1e-3] [--no-steady] [--quick]``,
-``python benchmarks/run.py --cli [--repeat 2]``
+``python benchmarks/run.py --cli [--repeat 2]``,
+``python benchmarks/run.py --hopper [--hopper-flow PATH] [--refine 2] [--t-end 1]``
 """
 
 from __future__ import annotations
@@ -208,6 +218,78 @@ def cli_main(repeat: int, info: dict) -> int:
     return 0
 
 
+def hopper_main(args, info: dict) -> int:
+    """``--hopper``: the moving-material step, NumPy form vs compiled, on one hopper flow."""
+    from granseg import hopper_ads
+    from granseg.ads.solver import SAFETY
+    from granseg.ads.stepping import march
+
+    flow = hopper_ads.open_flow(args.hopper_flow)
+    if args.refine > 1:
+        flow = hopper_ads.refine_flow(flow, args.refine)
+    f = as_flow(hopper_ads.section_flow(flow, "axisymmetric"))
+    box = crop(f, material_box(f, 0.5))
+    t0 = time.perf_counter()
+    problem, _ = build_problem(box, D=2.5e-6, S=2e-3, shear="dvx_dy", threshold=0.5)
+    setup = time.perf_counter() - t0
+    sch = ads.SCHEMES[ads.DEFAULT_SCHEME]
+    runs = {}
+    for form in ("step_reference", "step"):
+        st = sch.prepare(problem)
+        c = np.where(problem.active & (box.material_fraction[0] >= 0.5), 0.1, 0.0)
+        st.step(c.copy(), 0.0, 1e-9 * st.dt_limit)  # compile / load the cached kernels
+        st = sch.prepare(problem)
+        runs[form] = {"stepper": st, "c": c, "t": 0.0, "steps": 0, "wall": 0.0, "cpu": 0.0,
+                      "step": getattr(st, form)}
+    dt = SAFETY * runs["step"]["stepper"].dt_limit
+    halts = problem.times[(problem.times > 0) & (problem.times < args.t_end)]
+    edges = list(np.arange(args.block, args.t_end, args.block)) + [args.t_end]
+    for stop in edges:  # alternate in blocks: both forms see the same machine load
+        for r in runs.values():
+            st = r["stepper"]
+            st.step = r["step"]
+            t0, p0 = time.perf_counter(), time.process_time()
+            n = sum(1 for _ in march(st, r["c"], t0=r["t"], t_end=stop, dt=dt,
+                                     stops=np.union1d(halts, [stop])))
+            r["wall"] += time.perf_counter() - t0
+            r["cpu"] += time.process_time() - p0
+            r["t"], r["steps"] = stop, r["steps"] + n
+    a, b = runs["step_reference"], runs["step"]
+    diff = max(float(np.max(np.abs(a["stepper"].q - b["stepper"].q))),
+               float(np.max(np.abs(a["stepper"].m - b["stepper"].m))),
+               abs(a["stepper"].discharged_q - b["stepper"].discharged_q),
+               abs(a["stepper"].discharged_m - b["stepper"].discharged_m))
+    rows = []
+    for form, r in runs.items():
+        rows.append({"case": "hopper-step", "form": form, "flow": str(args.hopper_flow),
+                     "refine": args.refine, "grid": "x".join(map(str, problem.active.shape)),
+                     "material_cells": int(problem.active.sum()), "t_end_s": args.t_end,
+                     "steps": r["steps"], "dt_s": dt, "wall_s": r["wall"], "cpu_s": r["cpu"],
+                     "ms_per_step": 1e3 * r["wall"] / r["steps"],
+                     "cpu_ms_per_step": 1e3 * r["cpu"] / r["steps"],
+                     "speedup_wall": a["wall"] / r["wall"], "speedup_cpu": a["cpu"] / r["cpu"],
+                     "max_abs_diff_to_reference": diff, "setup_s": setup, **info})
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    out = RESULTS / "ads_hopper.csv"
+    with open(out, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    print(f"machine: {info['platform']}, {info['cpu_count']} CPUs, numba {info['numba']}, "
+          f"git {info['git_revision']}; hopper {args.hopper_flow} refined {args.refine}x, "
+          f"grid {rows[0]['grid']}, {rows[0]['material_cells']} material cells, "
+          f"t = 0..{args.t_end:g} s, {b['steps']} steps of {1e3 * dt:.4g} ms")
+    print(f"{'form':<16}{'wall s':>9}{'CPU s':>9}{'ms/step':>10}{'CPU ms/step':>13}"
+          f"{'x wall':>8}{'x CPU':>8}")
+    for r in rows:
+        print(f"{r['form']:<16}{r['wall_s']:>9.2f}{r['cpu_s']:>9.2f}{r['ms_per_step']:>10.3f}"
+              f"{r['cpu_ms_per_step']:>13.3f}{r['speedup_wall']:>8.2f}{r['speedup_cpu']:>8.2f}")
+    print(f"largest difference of the states (q, m, discharged): {diff:.3g}"
+          + (" (the same to the last bit)" if diff == 0 else ""))
+    print(f"written {out}")
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=500, help="grid cells per direction over the disk")
@@ -222,12 +304,22 @@ def main(argv=None) -> int:
                     help="time granseg ads on the lens drum at 0.3 mm, default vs the NumPy "
                     "paper scheme")
     ap.add_argument("--repeat", type=int, default=2, help="--cli: runs per scheme")
+    ap.add_argument("--hopper", action="store_true",
+                    help="time the moving-material (hopper) step, NumPy form vs compiled")
+    ap.add_argument("--hopper-flow", type=Path, default=Path("results/hopper55/flow/fields.nc"),
+                    help="--hopper: the hopper flow file")
+    ap.add_argument("--refine", type=int, default=1, help="--hopper: grid refinement factor")
+    ap.add_argument("--t-end", type=float, default=1.0, help="--hopper: simulated time, s")
+    ap.add_argument("--block", type=float, default=0.25,
+                    help="--hopper: simulated seconds per alternating block")
     args = ap.parse_args(argv)
     if args.quick:
         args.n, args.seconds = 128, 1.0
     info = machine()
     if args.cli:
         return cli_main(args.repeat, info)
+    if args.hopper:
+        return hopper_main(args, info)
     flow = as_flow(analytic.lens_drum(radius=0.075, delta0=0.0148, omega=0.75, nx=args.n,
                                       ny=args.n))
     t0 = time.perf_counter()

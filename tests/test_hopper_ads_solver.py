@@ -74,3 +74,48 @@ def test_single_snapshot_with_outlet_reports_no_discharge_instead_of_zero():
                    t_end=0.5)
     assert np.isnan(ds["discharged_mass_fraction"].values).all()
     assert "transient" in ds.attrs["discharge"]
+
+
+def _march_both(flow, D, S, c0, scheme, t_end):
+    """The compiled step and its NumPy form (``step_reference``) over the same steps."""
+    from granseg.ads.solver import SAFETY, as_flow, build_problem, crop, material_box
+    from granseg.ads.stepping import march
+
+    f = as_flow(flow)
+    sl = material_box(f, 0.5)
+    box = crop(f, sl)
+    Dc = D if np.ndim(D) == 0 else np.ascontiguousarray(D[(slice(None),) + sl])
+    problem, _ = build_problem(box, D=Dc, S=S, shear="dvx_dy", threshold=0.5)
+    halts = problem.times[(problem.times > 0) & (problem.times < t_end)]
+    out = []
+    for form in ("step_reference", "step"):
+        st = ads.SCHEMES[scheme].prepare(problem)
+        st.step = getattr(st, form)
+        c = np.where(problem.active & (box.material_fraction[0] >= 0.5), c0, 0.0)
+        rates = [r for _, _, r in march(st, c, t0=0.0, t_end=t_end,
+                                        dt=SAFETY * st.dt_limit, stops=halts)]
+        out.append((st, c, np.array(rates)))
+    return out
+
+
+@pytest.mark.parametrize("geometry", ["axisymmetric", "planar"])
+@pytest.mark.parametrize("scheme", ["muscl-vanleer", "upwind"])
+@pytest.mark.parametrize("field", [False, True])
+def test_compiled_moving_material_step_is_its_numpy_form_to_the_last_bit(geometry, scheme,
+                                                                         field):
+    """The compiled step (face data, exchange conductances, thin-cell merging, bounds check
+    and concentration update in numba, hosts reused) against ``step_reference``, the NumPy
+    form it replaced: the same states, discharged volumes, diagnostics and rates, bit for
+    bit, through the merging and redistribution of an emptying vessel's surface cells."""
+    flow = funnel_vessel(geometry=geometry)
+    D = 1e-8
+    if field:  # a time-varying D field: conductances interpolated at each step's midpoint
+        nt = flow.sizes["time"]
+        D = 1e-8 * (1 + np.linspace(0, 1, nt)[:, None, None]
+                    * np.linspace(0, 2, NR)[None, None, :] * np.ones((1, NZ, 1)))
+    (a, ca, ra), (b, cb, rb) = _march_both(flow, D, 1e-3, 0.2, scheme, 4.0)
+    assert a.merged > 0 and a.redistributed > 0
+    for x, y in ((a.q, b.q), (a.m, b.m), (ca, cb), (ra, rb), (a.work[0], b.work[0])):
+        assert np.array_equal(x, y, equal_nan=True)
+    assert (a.discharged_m, a.discharged_q, a.merged, a.redistributed) == (
+        b.discharged_m, b.discharged_q, b.merged, b.redistributed)

@@ -488,31 +488,48 @@ def order_sensitivity(flow, percolation_lengths, diffusivities, *, initial_fines
     segregate has no order), the fines balance and the run's wall time.
     ``progress`` (a :class:`granseg.progress.Progress`) hears each run's part of the grid and
     its result."""
+    flow = open_flow(flow)
+    pairs = order_pairs(percolation_lengths, diffusivities)
+    rows = []
+    for k, (S, D) in enumerate(pairs):
+        part = None if progress is None else progress.part(
+            k, len(pairs), f"run {k + 1} of {len(pairs)}, S = {S:.3g} m, D = {D:.3g} m2/s")
+        rows.append(order_run(flow, S, D, initial_fines=initial_fines, geometry=geometry,
+                              output_every=output_every, scheme=scheme,
+                              min_excess=min_excess, progress=part))
+    return rows
+
+
+def order_pairs(percolation_lengths, diffusivities) -> list[tuple[float, float]]:
+    """The ``(S, D)`` pairs of :func:`order_sensitivity`, in its nested order (S outer)."""
     S_list, D_list = list(percolation_lengths), list(diffusivities)
     if not S_list or not D_list:
         raise ParameterError(f"order_sensitivity needs S and D values, got S={S_list!r}, "
                              f"D={D_list!r}")
-    flow = open_flow(flow)
-    rows = []
-    pairs = [(S, D) for S in S_list for D in D_list]
-    for k, (S, D) in enumerate(pairs):
-        t0 = time.perf_counter()
-        part = None if progress is None else progress.part(
-            k, len(pairs), f"run {k + 1} of {len(pairs)}, S = {S:.3g} m, D = {D:.3g} m2/s")
-        ds = run_discharge(flow, diffusivity=float(D), percolation_length=float(S),
-                           initial_fines=initial_fines, geometry=geometry,
-                           output_every=output_every, scheme=scheme, progress=part)
-        e = excess_order(ds)
-        mf, mc = e["fines_excess_mean_m"], e["coarse_excess_mean_m"]
-        first = ("none" if min(e["fines_excess"], e["coarse_excess"]) < min_excess
-                 else "fines" if mf < mc else "coarse")
-        rows.append({"percolation_length_m": float(S), "diffusivity_m2_per_s": float(D),
-                     **e, "first": first,
-                     "fines_relative_change": float(ds.attrs["fines_relative_change"]),
-                     "wall_time_s": time.perf_counter() - t0})
-        if part is not None:
-            part.done(f"{first} excess first: mean M/M_total fines {mf:.3f}, coarse {mc:.3f}")
-    return rows
+    return [(float(S), float(D)) for S in S_list for D in D_list]
+
+
+def order_run(flow, S: float, D: float, *, initial_fines: float,
+              geometry: str = "axisymmetric", output_every: float = 0.05,
+              scheme: str | None = None, min_excess: float = 1e-6, progress=None) -> dict:
+    """One row of :func:`order_sensitivity`: the run at percolation length ``S`` (m) and
+    scalar diffusivity ``D`` (m^2/s). ``progress`` (a :class:`granseg.progress.Progress` or
+    one of its parts) hears the run and, at its end, its result."""
+    t0 = time.perf_counter()
+    ds = run_discharge(flow, diffusivity=float(D), percolation_length=float(S),
+                       initial_fines=initial_fines, geometry=geometry,
+                       output_every=output_every, scheme=scheme, progress=progress)
+    e = excess_order(ds)
+    mf, mc = e["fines_excess_mean_m"], e["coarse_excess_mean_m"]
+    first = ("none" if min(e["fines_excess"], e["coarse_excess"]) < min_excess
+             else "fines" if mf < mc else "coarse")
+    row = {"percolation_length_m": float(S), "diffusivity_m2_per_s": float(D),
+           **e, "first": first,
+           "fines_relative_change": float(ds.attrs["fines_relative_change"]),
+           "wall_time_s": time.perf_counter() - t0}
+    if progress is not None:
+        progress.done(f"{first} excess first: mean M/M_total fines {mf:.3f}, coarse {mc:.3f}")
+    return row
 
 
 def description_measures(flow, result: xr.Dataset, depth: float,

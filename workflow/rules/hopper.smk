@@ -319,11 +319,50 @@ def _order_sensitivity(scene):
             "initial_fines": seg["fines_fractions"][0]}
 
 
-rule hopper_order_sensitivity:
+def _order_pairs(scene):
+    """The (S, D) pairs of the grid, one hopper_order_run job each (index k), in the order of
+    granseg.hopper_ads.order_pairs (S outer; the gather checks it; not imported here, which
+    would load the solver into every DAG build)."""
+    g = _order_sensitivity(scene)
+    return [(float(S), float(D)) for S in g["percolation_length"] for D in g["diffusivity"]]
+
+
+rule hopper_order_run:
     message:
-        "Which excess leaves {wildcards.scene} first, over a grid of S and D"
+        "Order-sensitivity run {wildcards.k} of {wildcards.scene}: which excess leaves first"
     input:
         flow=RESULTS + "/{scene}/flow/fields.nc",
+    output:
+        row=RESULTS + "/{scene}/segregation/order_sensitivity/run{k}.json",
+    wildcard_constraints:
+        scene=_alternatives(HOPPERS),
+        k=r"[0-9]+",
+    params:
+        pair=lambda w: list(_order_pairs(w.scene)[int(w.k)]),
+        initial_fines=lambda w: _order_sensitivity(w.scene)["initial_fines"],
+        geometry=HSEG["geometry"],
+        output_every=HSEG["output_every"],
+        scheme=HSEG["scheme"],
+        code=script_code("run_hopper_order_run.py"),
+    log:
+        RESULTS + "/{scene}/logs/hopper_order_run/run{k}.log",
+    benchmark:
+        RESULTS + "/{scene}/benchmarks/hopper_order_run/run{k}.tsv"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=30,
+    script:
+        "../scripts/run_hopper_order_run.py"
+
+
+rule hopper_order_sensitivity:
+    message:
+        "Which excess leaves {wildcards.scene} first, over a grid of S and D (gathered runs)"
+    input:
+        flow=RESULTS + "/{scene}/flow/fields.nc",
+        rows=lambda w: [f"{RESULTS}/{w.scene}/segregation/order_sensitivity/run{k}.json"
+                        for k in range(len(_order_pairs(w.scene)))],
     output:
         table=RESULTS + "/{scene}/segregation/order_sensitivity.csv",
         record=RESULTS + "/{scene}/segregation/order_sensitivity.yaml",
@@ -334,17 +373,17 @@ rule hopper_order_sensitivity:
         geometry=HSEG["geometry"],
         output_every=HSEG["output_every"],
         scheme=HSEG["scheme"],
-        code=script_code("run_hopper_order_sensitivity.py"),
+        code=script_code("gather_hopper_order_sensitivity.py"),
     log:
         RESULTS + "/{scene}/logs/hopper_order_sensitivity.log",
     benchmark:
         RESULTS + "/{scene}/benchmarks/hopper_order_sensitivity.tsv"
     threads: 1
     resources:
-        mem_mb=3000,
-        runtime=60,
+        mem_mb=1000,
+        runtime=5,
     script:
-        "../scripts/run_hopper_order_sensitivity.py"
+        "../scripts/gather_hopper_order_sensitivity.py"
 
 
 rule plot_figure_10:

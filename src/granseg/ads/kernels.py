@@ -176,24 +176,174 @@ def fv_step_variable(q, m, act, Fx0, Fy0, Fx1, Fy1, sink0, sink1, Kx, Ky, Wy0, W
             if m[i, j] > mfloor[i, j]:
                 c[i, j] = min(max(q[i, j] / m[i, j], 0.0), 1.0)
     fv_rhs(c, act, Fx0, Kx, Fy0, Ky, Wy0, sink0, periodic, order, lim, dq)
-    div = Fx0[:, 1:] - Fx0[:, :-1] + Fy0[1:, :] - Fy0[:-1, :]
     for i in range(ny):
         for j in range(nx):
+            # the divergence in the order of the NumPy expression it replaced (no allocation)
+            div = Fx0[i, j + 1] - Fx0[i, j] + Fy0[i + 1, j] - Fy0[i, j]
             q1[i, j] = q[i, j] + dt * dq[i, j]
-            m1[i, j] = m[i, j] - dt * (div[i, j] + sink0[i, j])
+            m1[i, j] = m[i, j] - dt * (div + sink0[i, j])
             c1[i, j] = (min(max(q1[i, j] / m1[i, j], 0.0), 1.0) if m1[i, j] > mfloor[i, j]
                         else c[i, j])
             out_m += 0.5 * dt * sink0[i, j]
             out_q += 0.5 * dt * sink0[i, j] * c[i, j]
     fv_rhs(c1, act, Fx1, Kx, Fy1, Ky, Wy1, sink1, periodic, order, lim, dq)
-    div = Fx1[:, 1:] - Fx1[:, :-1] + Fy1[1:, :] - Fy1[:-1, :]
     for i in range(ny):
         for j in range(nx):
+            div = Fx1[i, j + 1] - Fx1[i, j] + Fy1[i + 1, j] - Fy1[i, j]
             q[i, j] = 0.5 * q[i, j] + 0.5 * (q1[i, j] + dt * dq[i, j])
-            m[i, j] = 0.5 * m[i, j] + 0.5 * (m1[i, j] - dt * (div[i, j] + sink1[i, j]))
+            m[i, j] = 0.5 * m[i, j] + 0.5 * (m1[i, j] - dt * (div + sink1[i, j]))
             out_m += 0.5 * dt * sink1[i, j]
             out_q += 0.5 * dt * sink1[i, j] * c1[i, j]
     return out_m, out_q
+
+
+@njit(cache=True, error_model="numpy")
+def interpolate_faces(ax, bx, gx, w, out):
+    """``out = (1 - w) ax + w bx + gx``: a face field of an interval of a moving-material
+    flow at the weight ``w`` of its end sample, into ``out`` (no allocation)."""
+    ny, nx = out.shape
+    for i in range(ny):
+        for j in range(nx):
+            out[i, j] = (1.0 - w) * ax[i, j] + w * bx[i, j] + gx[i, j]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _minimum(a, b):
+    """``np.minimum`` of two finite numbers (the second when they compare equal)."""
+    return a if a < b else b
+
+
+@njit(cache=True, error_model="numpy")
+def variable_exchange(m, active, V, mfloor, Kx, Ky, Wy, k0, k1, w0, l0, l1, w1, periodic,
+                      fill, kx, ky, wy0, wy1, act_now):
+    """Exchange conductances of :func:`fv_step_variable` for material volumes ``m``.
+
+    ``fill = m / V`` on material cells (0 elsewhere); a face's conductances ``Kx``, ``Ky``
+    (diffusion) and ``Wy`` (percolation, samples ``[k]`` of the flow) are scaled by the
+    smaller fill of its two cells (1 on the faces of the grid's edge, and on a periodic
+    edge the fill of its two cells). ``wy0`` is ``Wy`` at the start of the step (samples
+    ``k0``, ``k1``, weight ``w0`` of ``k1``), ``wy1`` at its end (``l0``, ``l1``, ``w1``).
+    ``act_now`` marks the material cells holding material (``m > mfloor``). The arithmetic
+    is that of the NumPy expressions of :meth:`FVVariableStepper.step_reference
+    <granseg.ads.stepping.FVVariableStepper.step_reference>`, to the last bit.
+    """
+    ny, nx = m.shape
+    for i in range(ny):
+        for j in range(nx):
+            a = active[i, j] != 0
+            fill[i, j] = m[i, j] / V[i, j] if a else 0.0
+            act_now[i, j] = 1 if a and m[i, j] > mfloor[i, j] else 0
+    for i in range(ny):
+        for j in range(nx + 1):
+            if 0 < j < nx:
+                f = _minimum(fill[i, j - 1], fill[i, j])
+            elif periodic:
+                f = _minimum(fill[i, nx - 1], fill[i, 0])
+            else:
+                f = 1.0
+            kx[i, j] = Kx[i, j] * f
+    for i in range(ny + 1):
+        for j in range(nx):
+            f = _minimum(fill[i - 1, j], fill[i, j]) if 0 < i < ny else 1.0
+            ky[i, j] = Ky[i, j] * f
+            a0 = Wy[k0, i, j] if w0 == 0.0 else (1.0 - w0) * Wy[k0, i, j] + w0 * Wy[k1, i, j]
+            a1 = Wy[l0, i, j] if w1 == 0.0 else (1.0 - w1) * Wy[l0, i, j] + w1 * Wy[l1, i, j]
+            wy0[i, j] = a0 * f
+            wy1[i, j] = a1 * f
+
+
+@njit(cache=True, error_model="numpy")
+def variable_concentration(q, m, mfloor, active, c, dt):
+    """``c = q / m`` where ``m > mfloor`` (0 elsewhere), in place; returns ``max |c_new -
+    c_old| / dt`` over the material cells (1/s), NaN if any change there is not finite."""
+    ny, nx = q.shape
+    rate = 0.0
+    finite = True
+    for i in range(ny):
+        for j in range(nx):
+            mm = m[i, j]
+            new = q[i, j] / (mm if mm > 0.0 else 1.0) if mm > mfloor[i, j] else 0.0
+            if active[i, j]:
+                d = abs(new - c[i, j])
+                if not np.isfinite(d):
+                    finite = False
+                elif d > rate:
+                    rate = d
+            c[i, j] = new
+    return rate / dt if finite else np.nan
+
+
+@njit(cache=True, error_model="numpy")
+def thin_cells(m, active, mfloor, V, thin, half, thin_c):
+    """Masks of :func:`granseg.ads.stepping.merge_thin` into ``half`` (material cells at least
+    half full) and ``thin_c`` (``mfloor < m < thin V``); returns ``(any thin, any half)``."""
+    ny, nx = m.shape
+    any_thin = False
+    any_half = False
+    for i in range(ny):
+        for j in range(nx):
+            a = active[i, j]
+            mm = m[i, j]
+            h = a and mm >= 0.5 * V[i, j]
+            t = a and mm > mfloor[i, j] and mm < thin * V[i, j]
+            half[i, j] = h
+            thin_c[i, j] = t
+            any_thin |= t
+            any_half |= h
+    return any_thin, any_half
+
+
+@njit(cache=True, error_model="numpy")
+def merge_groups(q, m, half, thin_c, hi, hj, qs, ms, count, moved):
+    """Pool each thin cell with its host ``(hi, hj)``, in place (:func:`granseg.ads.stepping.
+    merge_thin`): the sums over a group in the order of ``np.bincount`` over the members in
+    C order, the pooled ``q = (sum q / sum m) m`` of every member of a group of two or more.
+    ``moved[:n]`` receives ``|q_new - q_old|`` of the changed members in C order; returns n."""
+    ny, nx = q.shape
+    for k in range(ny * nx):
+        qs[k] = 0.0
+        ms[k] = 0.0
+        count[k] = 0
+    for i in range(ny):
+        for j in range(nx):
+            if thin_c[i, j] or half[i, j]:
+                g = hi[i, j] * nx + hj[i, j] if thin_c[i, j] else i * nx + j
+                qs[g] += q[i, j]
+                ms[g] += m[i, j]
+                count[g] += 1
+    n = 0
+    for i in range(ny):
+        for j in range(nx):
+            if thin_c[i, j] or half[i, j]:
+                g = hi[i, j] * nx + hj[i, j] if thin_c[i, j] else i * nx + j
+                if count[g] > 1:
+                    new = qs[g] / ms[g] * m[i, j]
+                    moved[n] = abs(new - q[i, j])
+                    n += 1
+                    q[i, j] = new
+    return n
+
+
+@njit(cache=True, error_model="numpy")
+def out_of_bounds(q, m, active, mfloor):
+    """Whether :func:`granseg.ads.stepping.redistribute` has a cell to correct: a material
+    cell whose ``q`` lies outside ``[0, max(m, 0)]`` (``q`` itself if ``m <= mfloor``) by more
+    than ``1e-14 max(|m|, mfloor)``."""
+    ny, nx = q.shape
+    for i in range(ny):
+        for j in range(nx):
+            if not active[i, j]:
+                continue
+            mm = m[i, j]
+            qq = q[i, j]
+            if mm > mfloor[i, j]:
+                top = mm if mm > 0.0 else 0.0
+                target = min(max(qq, 0.0), top)
+            else:
+                target = 0.0
+            if abs(qq - target) > 1e-14 * max(abs(mm), mfloor[i, j]):
+                return True
+    return False
 
 
 @njit(cache=True, error_model="numpy")

@@ -205,10 +205,22 @@ class FVVariableStepper(FVStepper):
     def __init__(self, scheme, p: Problem):
         super().__init__(scheme, p)
         g = p.grid
+        ny, nx = g.shape
         self.m = np.where(p.active, p.m0, 0.0)
         self.q = None
         self.mfloor = 1e-12 * g.V
         self.work = [np.empty(g.shape) for _ in range(5)]
+        # buffers of :meth:`step`, allocated once: face fluxes at both ends of a step, the
+        # fill-scaled exchange conductances, the fill and the cells holding material
+        self.Fx01 = np.empty((2, ny, nx + 1))
+        self.Fy01 = np.empty((2, ny + 1, nx))
+        self.Kxf = np.empty((ny, nx + 1))
+        self.Kyf = np.empty((ny + 1, nx))
+        self.Wy01 = np.empty((2, ny + 1, nx))
+        self.fill = np.empty(g.shape)
+        self.act_now = np.empty(g.shape, np.uint8)
+        self.V = np.ascontiguousarray(g.V)
+        self.hosts = HostCache()
         self.discharged_m = 0.0
         self.discharged_q = 0.0
         #: fines volume moved by :func:`redistribute` (sum of |excess|, m^3 or m^2)
@@ -223,11 +235,56 @@ class FVVariableStepper(FVStepper):
         a = 0.0 if not 0 <= k < ts.size - 1 else (t - ts[k]) / (ts[k + 1] - ts[k])
         return (1 - a) * ax + a * bx + gx, (1 - a) * ay + a * by + gy, sink
 
-    def step(self, c: np.ndarray, t: float, dt: float) -> float:
-        p, g = self.p, self.p.grid
+    def _start(self, c: np.ndarray) -> None:
         if self.q is None:
             self.q = c * self.m
             self.work[0][...] = c  # concentrations kept by cells that empty
+
+    def _weight(self, t: float, k: int) -> float:
+        """Weight of the end sample of interval ``k`` at time ``t`` (0 outside the samples)."""
+        ts = self.p.times
+        return 0.0 if not 0 <= k < ts.size - 1 else (t - ts[k]) / (ts[k + 1] - ts[k])
+
+    def step(self, c: np.ndarray, t: float, dt: float) -> float:
+        """:meth:`step_reference` with compiled, allocation-free face data and concentration
+        update and the nearest half-full cells reused while they do not change (the same
+        result to the last bit, tested)."""
+        p, g = self.p, self.p.grid
+        self._start(c)
+        k = p.interval(t + 0.5 * dt)  # steps never straddle sample times (see solve)
+        (ax, ay), (bx, by), (gx, gy), sink = p.parts[k]
+        Fx, Fy = self.Fx01, self.Fy01
+        for e, te in enumerate((t, t + dt)):
+            w = self._weight(te, k)
+            kernels.interpolate_faces(ax, bx, gx, w, Fx[e])
+            kernels.interpolate_faces(ay, by, gy, w, Fy[e])
+        Kx, Ky = self.conductances(t + 0.5 * dt)  # a D field's conductances at the midpoint
+        k0, k1, w0 = p.weights(t)
+        l0, l1, w1 = p.weights(t + dt)
+        kernels.variable_exchange(
+            self.m, self.act, self.V, self.mfloor, Kx, Ky, self.Wy, k0, k1, w0, l0, l1, w1,
+            g.periodic_x, self.fill, self.Kxf, self.Kyf, self.Wy01[0], self.Wy01[1],
+            self.act_now)
+        cw, dq, q1, m1, c1 = self.work
+        om, oq = kernels.fv_step_variable(
+            self.q, self.m, self.act_now, Fx[0], Fy[0], Fx[1], Fy[1], sink, sink, self.Kxf,
+            self.Kyf, self.Wy01[0], self.Wy01[1], g.periodic_x, self.scheme.order,
+            self.scheme.lim, dt, cw, dq, q1, m1, c1, self.mfloor,
+        )
+        self.discharged_m += om
+        self.discharged_q += oq
+        self.merged += merge_thin(self.q, self.m, p.active, self.mfloor, g.V,
+                                  hosts=self.hosts)
+        self.redistributed += redistribute(self.q, self.m, p.active, self.mfloor, g.V,
+                                           hosts=self.hosts)
+        return kernels.variable_concentration(self.q, self.m, self.mfloor, self.act, c, dt)
+
+    def step_reference(self, c: np.ndarray, t: float, dt: float) -> float:
+        """The step in NumPy around :func:`kernels.fv_step_variable` (new arrays every step,
+        the nearest half-full cells searched anew): the plain form :meth:`step` agrees with
+        bit for bit, kept for the tests and ``benchmarks/run.py --hopper``."""
+        p, g = self.p, self.p.grid
+        self._start(c)
         k = p.interval(t + 0.5 * dt)  # steps never straddle sample times (see solve)
         Fx0, Fy0, s0 = self.fluxes(t, k)
         Fx1, Fy1, s1 = self.fluxes(t + dt, k)
@@ -266,7 +323,38 @@ _NEIGHBOURS = ((0, 1), (0, -1), (1, 0), (-1, 0))
 THIN_FILL = 0.1
 
 
-def merge_thin(q, m, active, mfloor, V, thin: float = THIN_FILL) -> float:
+class HostCache:
+    """Nearest cell of a mask (``distance_transform_edt(~mask, return_indices=True)``), reused
+    while the mask does not change: the half-full cells of an emptying vessel change only when
+    a cell's fill crosses one half, far less often than every step."""
+
+    def __init__(self):
+        #: the mask of the indices ``idx`` and those indices
+        self.key = self.idx = None
+        #: work arrays of the compiled :func:`merge_thin`
+        self.work = None
+
+    def __call__(self, half: np.ndarray) -> np.ndarray:
+        from scipy.ndimage import distance_transform_edt
+
+        if self.key is None or self.key.shape != half.shape or not np.array_equal(half,
+                                                                                 self.key):
+            self.idx = distance_transform_edt(~half, return_indices=True)[1]
+            self.key = half.copy()
+        return self.idx
+
+
+def _nearest(half: np.ndarray, hosts) -> np.ndarray:
+    """Indices ``(2, ny, nx)`` of the nearest cell of ``half`` (``hosts``: a
+    :class:`HostCache`, or None to search anew)."""
+    if hosts is not None:
+        return hosts(half)
+    from scipy.ndimage import distance_transform_edt
+
+    return distance_transform_edt(~half, return_indices=True)[1]
+
+
+def merge_thin(q, m, active, mfloor, V, thin: float = THIN_FILL, hosts=None) -> float:
     """Merge thin cells with their host cell in place: one concentration per merged group.
 
     A thin cell (``mfloor < m < thin V``; the free surface of an emptying vessel) can pass far
@@ -276,14 +364,15 @@ def merge_thin(q, m, active, mfloor, V, thin: float = THIN_FILL) -> float:
     group's fines and bulk volumes are pooled and every member gets the pooled concentration.
     Totals are exact (to round-off) and the pooled concentration is a convex combination of
     the members' when each member is in bounds. Returns the fines volume moved (sum |change|).
+    ``hosts``: a :class:`HostCache` (None: search the hosts anew).
     """
-    from scipy.ndimage import distance_transform_edt
-
+    if hosts is not None:
+        return _merge_thin_compiled(q, m, active, mfloor, V, thin, hosts)
     half = active & (m >= 0.5 * V)
     thin_c = active & (m > mfloor) & (m < thin * V)
     if not thin_c.any() or not half.any():
         return 0.0
-    _, (hi, hj) = distance_transform_edt(~half, return_indices=True)
+    hi, hj = _nearest(half, hosts)
     ny, nx = q.shape
     host = hi * nx + hj
     member = thin_c | half
@@ -299,7 +388,23 @@ def merge_thin(q, m, active, mfloor, V, thin: float = THIN_FILL) -> float:
     return moved
 
 
-def redistribute(q, m, active, mfloor, V=None, sweeps: int = 8) -> float:
+def _merge_thin_compiled(q, m, active, mfloor, V, thin, hosts) -> float:
+    """:func:`merge_thin` in compiled loops with work arrays kept by ``hosts`` (bit for bit)."""
+    w = hosts.work
+    if w is None or w[0].shape != q.shape:
+        n = q.size
+        w = hosts.work = (np.empty(q.shape, bool), np.empty(q.shape, bool), np.empty(n),
+                          np.empty(n), np.empty(n, np.int64), np.empty(n))
+    half, thin_c, qs, ms, count, moved = w
+    any_thin, any_half = kernels.thin_cells(m, active, mfloor, V, thin, half, thin_c)
+    if not any_thin or not any_half:
+        return 0.0
+    hi, hj = hosts(half)
+    n = kernels.merge_groups(q, m, half, thin_c, hi, hj, qs, ms, count, moved)
+    return float(moved[:n].sum())  # NumPy's pairwise sum, as in the NumPy form
+
+
+def redistribute(q, m, active, mfloor, V=None, sweeps: int = 8, hosts=None) -> float:
     """Conservatively restore ``0 <= q <= m`` in place; return the fines volume moved.
 
     A cell whose material volume ``m`` is tiny next to the volume flowing through it in one step
@@ -310,10 +415,11 @@ def redistribute(q, m, active, mfloor, V=None, sweeps: int = 8) -> float:
     ``q - clip(q, 0, m)`` (positive or negative) to the nearest material cell at least half full
     (``m >= V / 2``; for a cell that is itself half full, its fullest material 4-neighbour):
     the redistribution of cut-cell finite-volume methods. Totals are kept to round-off; repeated
-    up to ``sweeps`` times while any cell is still out of bounds.
+    up to ``sweeps`` times while any cell is still out of bounds. ``hosts``: a
+    :class:`HostCache` (None: search the nearest half-full cells anew).
     """
-    from scipy.ndimage import distance_transform_edt
-
+    if hosts is not None and not kernels.out_of_bounds(q, m, active, mfloor):
+        return 0.0  # the first sweep would find nothing to move
     ny, nx = q.shape
     V = mfloor * 1e12 if V is None else V
     moved = 0.0
@@ -327,7 +433,7 @@ def redistribute(q, m, active, mfloor, V=None, sweeps: int = 8) -> float:
         bi, bj = np.nonzero(bad)
         half = active & (m >= 0.5 * V)
         if half.any():
-            _, (ni, nj) = distance_transform_edt(~half, return_indices=True)
+            ni, nj = _nearest(half, hosts)
             ti, tj = ni[bi, bj], nj[bi, bj]
         else:
             ti, tj = bi.copy(), bj.copy()
