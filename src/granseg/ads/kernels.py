@@ -347,6 +347,60 @@ def out_of_bounds(q, m, active, mfloor):
 
 
 @njit(cache=True, error_model="numpy")
+def redistribute_sweep(q, m, active, mfloor, half_any, hi, hj, bad, moved):
+    """One sweep of :func:`granseg.ads.stepping.redistribute` in place, bit for bit: every
+    offending cell (C order) keeps ``clip(q, 0, m)`` (0 if emptied) and hands the excess to its
+    host ``(hi, hj)`` (the nearest half-full cell; a half-full offender its fullest material
+    4-neighbour, first in the order right, left, up, down), all cells giving before any
+    receives. ``half_any``: whether any cell is half full (else no host). ``bad`` (3, n) is
+    scratch; ``moved[:k]`` receives ``|excess moved|`` of the k offenders (0 for one without a
+    host); returns k (0: nothing to do)."""
+    ny, nx = q.shape
+    n = 0
+    for i in range(ny):
+        for j in range(nx):
+            if not active[i, j]:
+                continue
+            mm = m[i, j]
+            qq = q[i, j]
+            if mm > mfloor[i, j]:
+                top = mm if mm > 0.0 else 0.0
+                target = min(max(qq, 0.0), top)
+            else:
+                target = 0.0
+            e = qq - target
+            if abs(e) > 1e-14 * max(abs(mm), mfloor[i, j]):
+                bad[0, n] = i * nx + j
+                bad[2, n] = e
+                n += 1
+    for k in range(n):
+        c = int(bad[0, k])
+        i = c // nx
+        j = c - i * nx
+        ti, tj = (hi[i, j], hj[i, j]) if half_any else (i, j)
+        if ti == i and tj == j:  # a half-full offender: its fullest material neighbour
+            best = -np.inf
+            for di, dj in ((0, 1), (0, -1), (1, 0), (-1, 0)):
+                a = i + di
+                b = j + dj
+                if 0 <= a < ny and 0 <= b < nx and active[a, b] and m[a, b] > best:
+                    best = m[a, b]
+                    ti, tj = a, b
+        has = ti != i or tj != j
+        e = bad[2, k] * (1.0 if has else 0.0)
+        bad[1, k] = ti * nx + tj if has else -1.0
+        bad[2, k] = e
+        q[i, j] -= e
+        moved[k] = abs(e)
+    for k in range(n):
+        if bad[1, k] >= 0:
+            t = int(bad[1, k])
+            a = t // nx
+            q[a, t - a * nx] += bad[2, k]
+    return n
+
+
+@njit(cache=True, error_model="numpy")
 def lw_step(c, interior, nux, nuy, mux, muy, A1, B1, sdt, dy, periodic, bi, bj, si, sj,
             active, out):
     """One step of the paper's Lax-Wendroff scheme, eq. (6), for fines (upper sign of eq. 2).

@@ -404,6 +404,24 @@ def _merge_thin_compiled(q, m, active, mfloor, V, thin, hosts) -> float:
     return float(moved[:n].sum())  # NumPy's pairwise sum, as in the NumPy form
 
 
+def _redistribute_compiled(q, m, active, mfloor, V, sweeps, hosts) -> float:
+    """:func:`redistribute` in compiled sweeps (bit for bit), hosts from ``hosts``."""
+    if not kernels.out_of_bounds(q, m, active, mfloor):
+        return 0.0  # the first sweep would find nothing to move
+    V = mfloor * 1e12 if V is None else V
+    half = active & (m >= 0.5 * V)
+    half_any = bool(half.any())
+    hi, hj = hosts(half) if half_any else (np.zeros(q.shape, np.int64),) * 2
+    bad, buf = np.empty((3, q.size)), np.empty(q.size)
+    moved = 0.0
+    for _ in range(sweeps):
+        n = kernels.redistribute_sweep(q, m, active, mfloor, half_any, hi, hj, bad, buf)
+        if n == 0:
+            break
+        moved += float(buf[:n].sum())  # NumPy's pairwise sum, as in the NumPy form
+    return moved
+
+
 def redistribute(q, m, active, mfloor, V=None, sweeps: int = 8, hosts=None) -> float:
     """Conservatively restore ``0 <= q <= m`` in place; return the fines volume moved.
 
@@ -418,8 +436,8 @@ def redistribute(q, m, active, mfloor, V=None, sweeps: int = 8, hosts=None) -> f
     up to ``sweeps`` times while any cell is still out of bounds. ``hosts``: a
     :class:`HostCache` (None: search the nearest half-full cells anew).
     """
-    if hosts is not None and not kernels.out_of_bounds(q, m, active, mfloor):
-        return 0.0  # the first sweep would find nothing to move
+    if hosts is not None:
+        return _redistribute_compiled(q, m, active, mfloor, V, sweeps, hosts)
     ny, nx = q.shape
     V = mfloor * 1e12 if V is None else V
     moved = 0.0
