@@ -11,9 +11,14 @@ where ``c_face`` is the upwind value (first order) or the upwind value plus half
 (MUSCL, second order). Steps of a steady-field stepper run in :func:`fv_step_fused` (every stage
 in one wavefront sweep over the rows, :func:`_fv_row`); :func:`fv_rhs` and :func:`fv_step` are
 the plain reference it agrees with bit for bit (tested), and :func:`fv_rhs` also serves the
-transient stepper and the implicit steady solver. The paper's Lax-Wendroff finite-difference
-update is
-:func:`lw_step` (numba) and :mod:`granseg.ads.lw_numpy` (plain NumPy, identical algebra).
+transient stepper and the implicit steady solver. The moving-material (hopper) step is
+:func:`fv_step_variable` with its face data (:func:`interpolate_faces`, :func:`variable_exchange`),
+thin-cell merging (:func:`thin_cells`, :func:`merge_groups`), redistribution
+(:func:`out_of_bounds`, :func:`redistribute_sweep`) and concentration update
+(:func:`variable_concentration`) compiled too, each the NumPy form of
+:class:`granseg.ads.stepping.FVVariableStepper` to the last bit (tested). The paper's
+Lax-Wendroff finite-difference update is :func:`lw_step` (numba) and
+:mod:`granseg.ads.lw_numpy` (plain NumPy, identical algebra).
 """
 
 from __future__ import annotations
