@@ -203,13 +203,18 @@ def fv_step_variable(q, m, act, Fx0, Fy0, Fx1, Fy1, sink0, sink1, Kx, Ky, Wy0, W
 
 
 @njit(cache=True, error_model="numpy")
-def interpolate_faces(ax, bx, gx, w, out):
+def interpolate_faces(ax, bx, gx, w0, w1, out0, out1):
     """``out = (1 - w) ax + w bx + gx``: a face field of an interval of a moving-material
-    flow at the weight ``w`` of its end sample, into ``out`` (no allocation)."""
-    ny, nx = out.shape
+    flow at the weights ``w0`` (into ``out0``) and ``w1`` (``out1``) of its end sample, the
+    start and the end of a step, reading the samples once (no allocation)."""
+    ny, nx = out0.shape
     for i in range(ny):
         for j in range(nx):
-            out[i, j] = (1.0 - w) * ax[i, j] + w * bx[i, j] + gx[i, j]
+            a = ax[i, j]
+            b = bx[i, j]
+            g = gx[i, j]
+            out0[i, j] = (1.0 - w0) * a + w0 * b + g
+            out1[i, j] = (1.0 - w1) * a + w1 * b + g
 
 
 @njit(cache=True, inline="always", error_model="numpy")

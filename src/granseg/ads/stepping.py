@@ -254,10 +254,9 @@ class FVVariableStepper(FVStepper):
         k = p.interval(t + 0.5 * dt)  # steps never straddle sample times (see solve)
         (ax, ay), (bx, by), (gx, gy), sink = p.parts[k]
         Fx, Fy = self.Fx01, self.Fy01
-        for e, te in enumerate((t, t + dt)):
-            w = self._weight(te, k)
-            kernels.interpolate_faces(ax, bx, gx, w, Fx[e])
-            kernels.interpolate_faces(ay, by, gy, w, Fy[e])
+        a0, a1 = self._weight(t, k), self._weight(t + dt, k)
+        kernels.interpolate_faces(ax, bx, gx, a0, a1, Fx[0], Fx[1])
+        kernels.interpolate_faces(ay, by, gy, a0, a1, Fy[0], Fy[1])
         Kx, Ky = self.conductances(t + 0.5 * dt)  # a D field's conductances at the midpoint
         k0, k1, w0 = p.weights(t)
         l0, l1, w1 = p.weights(t + dt)
