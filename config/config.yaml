@@ -80,6 +80,18 @@ scenes:
                                  #   numerics: it sets the layer thickness delta0 (3 mm mesh:
                                  #   13.0 mm at 0.05 Pa s, 14.4 mm at 0.1 Pa s; about 11 mm as
                                  #   eta_min -> 0 [measured]). Recorded in every FEM output.
+        viscosity_min_calibration:  # rule calibrate_viscosity_floor (granseg.fem.drum_calibration):
+                                 #   eta_min such that the FEM delta0 matches the DEM delta0
+          enabled: true          # true: the drum run and Table 1 take eta_min from the rule's
+                                 #   JSON; false: they use viscosity_min above (fixed)
+          target: null           # m, delta0 to match; null = flow.lens.delta0 (DEM) [paper]
+          initial: [0.08, 0.1]   # Pa s, first two eta_min of the coarse secant [assumed]
+          bounds: [0.03, 0.5]    # Pa s, eta_min kept inside (no convergence at 0.03 [measured])
+          rtol: 0.01             # 1, accept the run-mesh solve within 1 % of the target
+          coarse_rtol: 0.005     # 1, stop the coarse-mesh secant at 0.5 %
+          coarse_size: null      # m, coarse-stage element size; null = warm_start_size
+          max_coarse: 5          # coarse solves at most
+          max_fine: 3            # run-mesh solves at most
         mesh_levels: [0.006, 0.0045, 0.003, 0.0025]  # m, size_surface of the Table 1 mesh
                                  #   study (about 6.5 min in total on 2 cores [measured])
         table1_points: 10        # stations along the free surface of the Table 1 metric [paper]
@@ -301,6 +313,15 @@ hopper_segregation:
   output_every: 0.05             # s, ADS output interval (sets the resolution of M(t), Q(t))
   scheme: null                   # ADS scheme; null = the solver's default (MUSCL, SSPRK)
   geometry: axisymmetric         # axisymmetric (r-weighted balance) | planar (paper's 2-D section)
+  order_variants:                # which excess leaves first per numerical variant, at the
+                                 #   calibrated S (rule run_hopper_order_variant; table
+                                 #   results/tables/hopper_order_variants.csv). The paper's own
+                                 #   scheme (liu-lax-wendroff) has no outlet and a fixed domain,
+                                 #   so it cannot run a discharge; the schemes here bracket the
+                                 #   numerical diffusion instead
+    default-axi: {scheme: null, geometry: axisymmetric}      # the pipeline's runs
+    default-planar: {scheme: null, geometry: planar}         # the paper's 2-D section balance
+    upwind-axi: {scheme: upwind, geometry: axisymmetric}     # first order, most diffusive
   calibration_fines: 0.10        # 1, initial fines fraction of the calibration case [paper]
   diffusivity:
     model: config                # config: scenes.<hopper>.segregation.diffusivity (paper values)

@@ -10,6 +10,9 @@ scenes:
         size_surface: 0.008      # m, one coarse FEM mesh
         warm_start_size: null    # m, no coarse first solve
         mesh_levels: [0.008, 0.006]  # m, a 2-level Table 1
+        viscosity_min_calibration:
+          rtol: 0.05             # 1, loose: two or three solves of the coarse mesh
+          max_fine: 3            # solves at most
     elastic_check:
       layer:
         cells: 40                # cells across the 1-D layer

@@ -23,8 +23,9 @@ def run(flow, S, c0=0.2, geometry="axisymmetric", D=1e-8):
 def test_samples_account_for_every_species_over_the_discharge(vessel):
     ds = run(vessel, 1e-3)
     s = hopper_ads.discharge_samples(ds, 0.05)
-    assert s["m_mid"].size == int(ds["discharged_mass_fraction"].values[-1] / 0.05)
     m, q = hopper_ads.cumulative(ds)
+    full = int(m[-1] / 0.05)
+    assert s["m_mid"].size == full + (m[-1] - 0.05 * full >= 0.2 * 0.05)
     # fines in the samples + the rest of the discharge + fines left in the vessel = initial
     V = 2 * np.pi * ds.x.values[None, :] * 1e-6 * np.ones((ds.sizes["y"], 1))
     c_end = np.nan_to_num(ds["concentration_small"].values[-1])
@@ -34,8 +35,47 @@ def test_samples_account_for_every_species_over_the_discharge(vessel):
     out = q[-1] * float((vessel["material_fraction"].values[0] * V).sum())
     assert (inside + out) / total == pytest.approx(1.0, abs=5e-3)
     assert abs(ds.attrs["fines_relative_change"]) < 1e-12
-    # samples tile the discharge: their fines add up to Q at the last complete sample
-    assert np.sum(s["fines"]) * 0.05 == pytest.approx(np.interp(s["m_end"][-1], m, q), rel=1e-9)
+    # samples tile the discharge: their fines add up to Q at the last sample's end
+    size = s["m_end"] - s["m_start"]
+    assert np.sum(s["fines"] * size) == pytest.approx(np.interp(s["m_end"][-1], m, q), rel=1e-9)
+
+
+def _discharge(m_end, n=40, xf=0.1):
+    """A synthetic ADS result: M(t) rising to ``m_end`` in ``n`` outputs, the outflow fines
+    fraction rising linearly from 0.05 to 0.15 (so each sample's x_i is known exactly)."""
+    import xarray as xr
+    m = np.linspace(0.0, m_end, n + 1)
+    f = 0.05 + 0.1 * m  # fines fraction of the output interval ending at m
+    ds = xr.Dataset({"discharged_mass_fraction": ("time", m),
+                     "discharged_fines_fraction": ("time", f)})
+    ds.attrs["initial_fines"] = xf
+    return ds
+
+
+@pytest.mark.parametrize("m_end", [0.9974, 0.991, 0.9965])
+def test_samples_cover_the_discharge_up_to_its_last_partial_sample(m_end):
+    """A FEM discharge stops with a few tenths of a per cent left: the samples still cover
+    >= 97 % of the load (the partial last sample is kept), tile it without gaps, and each
+    sample's fines equal the discharged fines over its range."""
+    ds = _discharge(m_end)
+    s = hopper_ads.discharge_samples(ds, 0.05)
+    assert s["m_end"][-1] == pytest.approx(m_end) and s["m_end"][-1] >= 0.97
+    assert np.allclose(s["m_start"][1:], s["m_end"][:-1]) and s["m_start"][0] == 0.0
+    m, q = hopper_ads.cumulative(ds)
+    want = np.diff(np.interp(np.r_[s["m_start"], s["m_end"][-1]], m, q)) / (
+        s["m_end"] - s["m_start"])
+    assert np.allclose(s["fines"], want, rtol=1e-12)
+    assert np.allclose(s["fines_ratio"], s["fines"] / 0.1)
+
+
+def test_a_sliver_of_a_last_sample_is_left_out():
+    """A last partial sample below ``last_min`` of a full one is not a sample."""
+    s = hopper_ads.discharge_samples(_discharge(0.955), 0.05)
+    assert s["m_end"][-1] == pytest.approx(0.95)
+    s = hopper_ads.discharge_samples(_discharge(0.955), 0.05, last_min=0.05)
+    assert s["m_end"][-1] == pytest.approx(0.955)
+    with pytest.raises(ParameterError, match="last_min"):
+        hopper_ads.discharge_samples(_discharge(0.955), 0.05, last_min=0.0)
 
 
 def test_planar_and_axisymmetric_balances_differ(vessel):

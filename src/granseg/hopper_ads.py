@@ -253,24 +253,36 @@ def cumulative(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:
 
 
 def discharge_samples(ds: xr.Dataset, sample_fraction: float,
-                      initial_fines: float | None = None) -> dict[str, np.ndarray]:
+                      initial_fines: float | None = None,
+                      last_min: float = 0.2) -> dict[str, np.ndarray]:
     """Discharged samples of size ``sample_fraction`` of the initial load.
 
     Returns arrays ``m_start``, ``m_end``, ``m_mid`` (``M / M_total``), ``fines`` (``x_i``) and
     ``fines_ratio`` (``x_i / x_f``). ``initial_fines`` (``x_f``) defaults to the run's
-    ``initial_fines`` attribute. Only complete samples are returned.
+    ``initial_fines`` attribute.
+
+    The discharge of a FEM hopper ends short of the whole load (it stops with a few tenths of a
+    per cent left in the vessel), so its last sample is a partial one: it is kept, from the last
+    full sample's end to the last discharged ``M``, when it holds at least ``last_min`` of a
+    full sample (its ``x_i`` is its own fines over its own size); a smaller sliver would be a
+    noisy point and is left out. Without it, samples of 0.05 end at ``M / M_total = 0.95``.
     """
     if not 0 < sample_fraction < 1:
         raise ParameterError(f"sample_fraction must lie in (0, 1), got {sample_fraction!r}")
+    if not 0 < last_min <= 1:
+        raise ParameterError(f"last_min must lie in (0, 1], got {last_min!r}")
     xf = float(ds.attrs["initial_fines"] if initial_fines is None else initial_fines)
     if not 0 < xf <= 1:
         raise ParameterError(f"initial fines fraction must lie in (0, 1], got {xf!r}")
     m, q = cumulative(ds)
-    n = int(np.floor(m[-1] / sample_fraction * (1 + 1e-12)))
-    edges = sample_fraction * np.arange(n + 1)
     mm, keep = np.maximum.accumulate(m), np.r_[True, np.diff(np.maximum.accumulate(m)) > 0]
+    m_last = float(mm[-1])
+    n = int(np.floor(m_last / sample_fraction * (1 + 1e-12)))
+    edges = sample_fraction * np.arange(n + 1)
+    if m_last - edges[-1] >= last_min * sample_fraction * (1 - 1e-12):
+        edges = np.r_[edges, m_last]
     qe = np.interp(edges, mm[keep], q[keep])
-    fines = np.diff(qe) / sample_fraction
+    fines = np.diff(qe) / np.diff(edges)
     return {"m_start": edges[:-1], "m_end": edges[1:], "m_mid": 0.5 * (edges[:-1] + edges[1:]),
             "fines": fines, "fines_ratio": fines / xf}
 

@@ -46,6 +46,21 @@ def fem_overrides(scene):
     return {k: fem[k] for k in keys if k in fem}
 
 
+def drum_eta_calibrated():
+    """Drum FEM scenes whose viscosity floor eta_min comes from calibrate_viscosity_floor
+    (flow.fem.viscosity_min_calibration.enabled), not from flow.fem.viscosity_min."""
+    return [s for s in fem_scenes("drum") if (config["scenes"][s]["flow"]["fem"].get(
+        "viscosity_min_calibration") or {}).get("enabled", False)]
+
+
+def drum_eta_input(scene):
+    """``[calibration JSON]`` when ``scene``'s eta_min is calibrated, else ``[]`` (the
+    solves then use flow.fem.viscosity_min)."""
+    if scene not in drum_eta_calibrated():
+        return []
+    return [f"{RESULTS}/{scene}/flow/viscosity_min_calibration.json"]
+
+
 def ads_cell_size(scene, grid_factor=1.0):
     """Square ADS cell size (m) of ``scene``'s grid scaled by ``grid_factor``."""
     s = config["scenes"][scene]
@@ -61,6 +76,8 @@ def fem_targets():
     and each hopper's exported flow and summary."""
     out = [f"{RESULTS}/{h}/flow/{f}" for h in fem_scenes("hopper")
            for f in ("fields.nc", "summary.json")]
+    out += [f for s in drum_eta_calibrated()
+            for f in figure(f"viscosity_min_calibration_{s}")]
     if DRUM_SCENE in fem_scenes("drum"):
         out += (figure("fig04") + figure("fem_drum_summary")
                 + [f"{RESULTS}/{DRUM_SCENE}/flow/fields.nc"])

@@ -51,6 +51,8 @@ rule tabulate_hopper_mesh_study:
 rule tabulate_fem_mesh_study:
     message:
         "Table 1 rows of {wildcards.scene}: FEM mesh study"
+    input:
+        viscosity_min=lambda w: drum_eta_input(w.scene),
     output:
         table=RESULTS + "/{scene}/flow/mesh_study.csv",
         record=RESULTS + "/{scene}/flow/mesh_study.yaml",
@@ -130,12 +132,12 @@ rule plot_figure_04:
         "Fig. 4: drum surface velocity, FEM vs lens model"
     input:
         profile=f"{RESULTS}/{DRUM_SCENE}/flow/surface_velocity.csv",
+        summary=f"{RESULTS}/{DRUM_SCENE}/flow/summary.json",
     output:
         png=report(RESULTS + "/figures/fig04.png", caption="../report/fig04.rst", category="Drum"),
         pdf=RESULTS + "/figures/fig04.pdf",
         record=RESULTS + "/figures/fig04.yaml",
     params:
-        eta_min=DRUM["flow"]["fem"]["viscosity_min"],
         dpi=config["figures"]["dpi"],
         code=script_code("plot_figure_04.py"),
     log:

@@ -34,11 +34,48 @@ rule generate_flow_field:
         "../scripts/generate_flow_field.py"
 
 
+rule calibrate_viscosity_floor:
+    message:
+        "Viscosity floor eta_min of {wildcards.scene} matching the DEM layer thickness delta0"
+    input:
+        mesh=RESULTS + "/{scene}/mesh/mesh.json",
+    output:
+        calibration=report(
+            RESULTS + "/{scene}/flow/viscosity_min_calibration.json",
+            caption="../report/viscosity_min_calibration_json.rst",
+            category="FEM flow",
+        ),
+        png=report(RESULTS + "/figures/viscosity_min_calibration_{scene}.png",
+                   caption="../report/viscosity_min_calibration.rst", category="FEM flow"),
+        pdf=RESULTS + "/figures/viscosity_min_calibration_{scene}.pdf",
+        record=RESULTS + "/{scene}/flow/viscosity_min_calibration.yaml",
+    params:
+        scene=lambda w: fem_scene_inputs(w.scene),
+        overrides=lambda w: fem_overrides(w.scene),
+        settings=lambda w: config["scenes"][w.scene]["flow"]["fem"]["viscosity_min_calibration"],
+        target=lambda w: config["scenes"][w.scene]["flow"]["lens"]["delta0"],
+        dpi=config["figures"]["dpi"],
+        code=script_code("calibrate_viscosity_floor.py"),
+    wildcard_constraints:
+        scene=_alternatives(drum_eta_calibrated()),
+    log:
+        RESULTS + "/{scene}/logs/calibrate_viscosity_floor.log",
+    benchmark:
+        RESULTS + "/{scene}/benchmarks/calibrate_viscosity_floor.tsv"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=40,
+    script:
+        "../scripts/calibrate_viscosity_floor.py"
+
+
 rule solve_flow:
     message:
         "FEM flow of {wildcards.scene} (steady, computed free surface)"
     input:
         mesh=RESULTS + "/{scene}/mesh/mesh.json",
+        viscosity_min=lambda w: drum_eta_input(w.scene),
     output:
         native=RESULTS + "/{scene}/flow/native.vtu",
         summary=report(

@@ -96,6 +96,8 @@ def hopper_targets():
         out += figure("fig10") + figure("fig11")
     if PREDICTIONS.get(CAL_SCENE):
         out += figure("fig12")
+    if HSEG.get("order_variants"):
+        out.append(RESULTS + "/tables/hopper_order_variants.csv")
     return out
 
 
@@ -444,3 +446,62 @@ def _sweep_labels():
     return [hopper_run_label(S, c0, HSEG["geometry"])
             for S in config["scenes"][CAL_SCENE].get("calibration", {}).get("percolation_length", [])]
 
+
+
+# Which excess leaves first per variant (granseg.hopper_variants; issue 13 items 3 and 5): one
+# ADS discharge per paper hopper and configured variant (scheme, balance) at the calibrated S,
+# the scene's configured D and first fines fraction; the table collects the rows.
+ORDER_VARIANTS = HSEG.get("order_variants") or {}
+
+
+rule run_hopper_order_variant:
+    message:
+        "Order variant {wildcards.variant} of {wildcards.scene}: which excess leaves first"
+    input:
+        flow=RESULTS + "/{scene}/flow/fields.nc",
+        calibration=f"{RESULTS}/{CAL_SCENE}/calibration/calibration.json",
+    output:
+        order=RESULTS + "/{scene}/variants/{variant}/order.json",
+        record=RESULTS + "/{scene}/variants/{variant}/order.yaml",
+    wildcard_constraints:
+        scene=_alternatives(HOPPERS),
+        variant=_alternatives(list(ORDER_VARIANTS)),
+    params:
+        variant=lambda w: ORDER_VARIANTS[w.variant],
+        default_scheme=HSEG["scheme"],
+        diffusivity=lambda w: config["scenes"][w.scene]["segregation"]["diffusivity"],
+        initial_fines=lambda w: config["scenes"][w.scene]["segregation"]["fines_fractions"][0],
+        sample_fraction=HSEG["sample_fraction"],
+        output_every=HSEG["output_every"],
+        code=script_code("run_hopper_order_variant.py"),
+    log:
+        RESULTS + "/{scene}/logs/run_hopper_order_variant/{variant}.log",
+    benchmark:
+        RESULTS + "/{scene}/benchmarks/run_hopper_order_variant/{variant}.tsv"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=30,
+    script:
+        "../scripts/run_hopper_order_variant.py"
+
+
+rule tabulate_hopper_order_variants:
+    message:
+        "Table of the hopper order variants"
+    input:
+        rows=[f"{RESULTS}/{s}/variants/{v}/order.json" for s in HOPPERS for v in ORDER_VARIANTS],
+    output:
+        table=report(RESULTS + "/tables/hopper_order_variants.csv",
+                     caption="../report/hopper_order_variants.rst", category="Hopper"),
+        record=RESULTS + "/tables/hopper_order_variants.yaml",
+    params:
+        code=script_code("tabulate_hopper_order_variants.py"),
+    log:
+        RESULTS + "/logs/tabulate_hopper_order_variants.log",
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    script:
+        "../scripts/tabulate_hopper_order_variants.py"

@@ -123,6 +123,19 @@ properties:
       output_every: {type: number, exclusiveMinimum: 0, description: "ADS output interval, s."}
       scheme: {type: ["string", "null"], description: "ADS scheme name; null = default."}
       geometry: {enum: [axisymmetric, planar], description: "Balance of the hopper ADS runs."}
+      order_variants:
+        type: object
+        description: >-
+          Variants of the hopper order study (rule run_hopper_order_variant), by label: the ADS
+          scheme (null = scheme above) and the balance of each; rows of
+          results/tables/hopper_order_variants.csv. Empty or absent = no table.
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          required: [scheme, geometry]
+          properties:
+            scheme: {type: ["string", "null"], description: "ADS scheme; null = scheme above."}
+            geometry: {enum: [axisymmetric, planar], description: "Balance of the run."}
       calibration_fines: {type: number, exclusiveMinimum: 0, maximum: 1,
                           description: "Initial fines fraction of the calibration case, 1."}
       diffusivity:
@@ -298,6 +311,40 @@ $defs:
         $ref: "#/$defs/positive"
         description: >-
           Viscosity floor eta_min, Pa s. A model choice: it sets the flowing-layer thickness.
+      viscosity_min_calibration:
+        type: object
+        additionalProperties: false
+        required: [enabled]
+        description: >-
+          Rule calibrate_viscosity_floor: eta_min whose FEM delta0 matches the DEM delta0
+          (granseg.fem.drum_calibration). When enabled, the drum run and its Table 1 rows take
+          eta_min from its JSON instead of viscosity_min.
+        properties:
+          enabled: {type: boolean, description: Calibrate eta_min (true) or use viscosity_min.}
+          target:
+            $ref: "#/$defs/nullable_positive"
+            description: delta0 to match, m; null = flow.lens.delta0.
+          initial:
+            type: array
+            minItems: 2
+            maxItems: 2
+            items: {$ref: "#/$defs/positive"}
+            description: First two eta_min of the secant, Pa s.
+          bounds:
+            type: array
+            minItems: 2
+            maxItems: 2
+            items: {$ref: "#/$defs/positive"}
+            description: Range eta_min is kept in, Pa s.
+          rtol: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1,
+                 description: Accept the run-mesh solve at this relative delta0 error.}
+          coarse_rtol: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1,
+                        description: Stop the coarse-mesh secant at this relative error.}
+          coarse_size:
+            $ref: "#/$defs/nullable_positive"
+            description: Coarse-stage element size, m; null = warm_start_size.
+          max_coarse: {type: integer, minimum: 2, description: Coarse solves at most.}
+          max_fine: {type: integer, minimum: 1, description: Run-mesh solves at most.}
       mesh_levels:
         type: array
         minItems: 2

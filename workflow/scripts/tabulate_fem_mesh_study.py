@@ -2,14 +2,16 @@
 next finer level, wall time per level)."""
 
 from granseg import config, io
-from granseg.fem import drum
+from granseg.fem import drum, drum_calibration
 from granseg.plotting.fem import TABLE_01_FIELDS
 from granseg.progress import Progress
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 log = config.log_to(sm.log[0], verbose=sm.config.get("verbose", False))
 p = dict(sm.params)
-params = drum.params_from_config(p["scene"], **p["overrides"])
+eta_files = list(sm.input.viscosity_min)  # eta_min of calibrate_viscosity_floor, if any
+params = drum.params_from_config(
+    p["scene"], **drum_calibration.calibrated_overrides(p["overrides"], eta_files))
 study = drum.mesh_study(params, p["mesh_levels"], n_points=p["points"],
                         progress=Progress(log.info))
 rows = []
@@ -23,4 +25,4 @@ for r in study["levels"]:
     log.info("level %s", rows[-1])
 io.write_csv(rows, sm.output.table, columns=TABLE_01_FIELDS)
 config.write_run_record(sm.output.record, params={**p, "metric": study["metric"]},
-                        outputs=[sm.output.table])
+                        inputs=eta_files, outputs=[sm.output.table])
