@@ -92,3 +92,11 @@ def test_settings_from_config_and_calibrated_overrides(tmp_path):
     o = dc.calibrated_overrides({"viscosity_min": 0.1, "size_surface": 0.003}, [str(path)])
     assert o == {"viscosity_min": 0.123, "size_surface": 0.003}
     assert dc.calibrated_overrides({"viscosity_min": 0.1}, []) == {"viscosity_min": 0.1}
+
+
+def test_a_first_guess_inside_the_tolerance_costs_one_solve():
+    solve, calls = curve(offset=0.0)
+    eta = ((TARGET - 11e-3) / 12e-3) ** 2
+    s = dc.CalibrationSettings(target=TARGET, initial=(eta * 1.01, 0.2), coarse_size=None)
+    r = dc.calibrate_viscosity_floor(drum.DrumParameters(), s, solve=solve)
+    assert r["converged"] and len(calls) == 1

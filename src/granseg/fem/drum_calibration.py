@@ -141,10 +141,12 @@ def calibrate_viscosity_floor(params: drum.DrumParameters, settings: Calibration
                       f"{p.viscosity_min:.4g} Pa s: delta0 = {d0 * 1e3:.3f} mm")
         return d0 - s.target
 
-    def secant(level, p_of, x0, x1, max_n, tol):
+    def secant(level, p_of, x0, x1, max_n, tol, slope_needed=False):
         """Secant iteration; returns the good points (eta, f) in evaluation order."""
         pts = []
-        for x in (x0, x1):
+        for x in (x0, x1):  # the second start only if the first is not already close enough
+            if pts and abs(pts[-1][1]) <= tol * s.target and not slope_needed:
+                break
             f = evaluate(level, p_of(x))
             if np.isfinite(f):
                 pts.append((x, f))
@@ -168,7 +170,8 @@ def calibrate_viscosity_floor(params: drum.DrumParameters, settings: Calibration
     if coarse_on:
         coarse_of = lambda x: replace(params, viscosity_min=float(x),  # noqa: E731
                                       size_surface=s.coarse_size, warm_start_size=None)
-        cp = secant("coarse", coarse_of, *s.initial, s.max_coarse, s.coarse_rtol)
+        cp = secant("coarse", coarse_of, *s.initial, s.max_coarse, s.coarse_rtol,
+                    slope_needed=True)
         if len(cp) < 2:
             raise ConvergenceError(f"coarse calibration solves failed: {rows!r}")
         cp_sorted = sorted(cp, key=lambda q: abs(q[1]))
