@@ -322,6 +322,10 @@ hopper_segregation:
     default-axi: {scheme: null, geometry: axisymmetric}      # the pipeline's runs
     default-planar: {scheme: null, geometry: planar}         # the paper's 2-D section balance
     upwind-axi: {scheme: upwind, geometry: axisymmetric}     # first order, most diffusive
+  flow_diagnosis:                # rule diagnose_hopper_flow (granseg.hopper_flow_diagnosis)
+    band_cells: 3                # cells, depth of the surface band below the free surface [assumed]
+    fit: [0.15, 0.85]            # 1, radial range of the surface-slope fit, shares of the
+                                 #   outermost material column's radius [assumed]
   calibration_fines: 0.10        # 1, initial fines fraction of the calibration case [paper]
   diffusivity:
     model: config                # config: scenes.<hopper>.segregation.diffusivity (paper values)

@@ -98,6 +98,7 @@ def hopper_targets():
         out += figure("fig12")
     if HSEG.get("order_variants"):
         out.append(RESULTS + "/tables/hopper_order_variants.csv")
+    out += figure("hopper_flow_diagnosis") + [RESULTS + "/tables/hopper_flow_diagnosis.csv"]
     return out
 
 
@@ -505,3 +506,40 @@ rule tabulate_hopper_order_variants:
         runtime=5,
     script:
         "../scripts/tabulate_hopper_order_variants.py"
+
+
+# Flow diagnosis of the paper hoppers (granseg.hopper_flow_diagnosis; issue 13 item 1): does the
+# free surface reach the angle of repose, is there an avalanche layer, which shear component
+# dominates where.
+rule diagnose_hopper_flow:
+    message:
+        "Hopper flow diagnosis: surface slope, avalanche measure, shear components"
+    input:
+        flows=[f"{RESULTS}/{s}/flow/fields.nc" for s in HOPPERS],
+    output:
+        table=report(RESULTS + "/tables/hopper_flow_diagnosis.csv",
+                     caption="../report/hopper_flow_diagnosis.rst", category="Hopper"),
+        summary=RESULTS + "/tables/hopper_flow_diagnosis.json",
+        png=report(RESULTS + "/figures/hopper_flow_diagnosis.png",
+                   caption="../report/hopper_flow_diagnosis.rst", category="Hopper"),
+        pdf=RESULTS + "/figures/hopper_flow_diagnosis.pdf",
+        record=RESULTS + "/figures/hopper_flow_diagnosis.yaml",
+    params:
+        scenes=HOPPERS,
+        hoppers={s: {"friction_angle": config["scenes"][s]["material"]["friction_angle"],
+                     "outlet_diameter": config["scenes"][s]["geometry"]["outlet_diameter"]}
+                 for s in HOPPERS},
+        band_cells=HSEG["flow_diagnosis"]["band_cells"],
+        fit=HSEG["flow_diagnosis"]["fit"],
+        dpi=config["figures"]["dpi"],
+        code=script_code("diagnose_hopper_flow.py"),
+    log:
+        RESULTS + "/logs/diagnose_hopper_flow.log",
+    benchmark:
+        RESULTS + "/benchmarks/diagnose_hopper_flow.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=5,
+    script:
+        "../scripts/diagnose_hopper_flow.py"

@@ -116,13 +116,26 @@ properties:
     description: Hopper discharge segregation, S calibration and its synthetic twin (granseg.hopper_ads).
     additionalProperties: false
     required: [sample_fraction, output_every, scheme, geometry, calibration_fines, diffusivity,
-               twin, snapshot_fractions]
+               twin, snapshot_fractions, flow_diagnosis]
     properties:
       sample_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1,
                         description: "Discharged sample size, share of the initial load, 1."}
       output_every: {type: number, exclusiveMinimum: 0, description: "ADS output interval, s."}
       scheme: {type: ["string", "null"], description: "ADS scheme name; null = default."}
       geometry: {enum: [axisymmetric, planar], description: "Balance of the hopper ADS runs."}
+      flow_diagnosis:
+        type: object
+        additionalProperties: false
+        required: [band_cells, fit]
+        description: Hopper flow diagnosis (rule diagnose_hopper_flow).
+        properties:
+          band_cells: {type: integer, minimum: 1, description: "Surface band depth, cells."}
+          fit:
+            type: array
+            minItems: 2
+            maxItems: 2
+            items: {type: number, minimum: 0, maximum: 1}
+            description: Radial range of the slope fit, shares of the surface radius.
       order_variants:
         type: object
         description: >-
