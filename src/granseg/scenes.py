@@ -35,8 +35,9 @@ INHERITED = {
              "figures"),
     "hopper": ("gravity", "material", "particles", "segregation", "flow", "ads"),
 }
-# Keys of flow.fem that configure a study (Table 1, Beverloo), never inherited.
-FEM_STUDY_KEYS = ("mesh_levels", "table1_points", "beverloo")
+# Keys of flow.fem that configure a study (Table 1, Beverloo, the drum's eta_min calibration
+# against the paper's DEM), never inherited.
+FEM_STUDY_KEYS = ("mesh_levels", "table1_points", "beverloo", "viscosity_min_calibration")
 # Largest cone half-angle the hopper mesh accepts (granseg.fem.hopper_mesh.HopperGeometry), deg.
 MAX_HALF_ANGLE = 89.0
 # Fill fractions the FEM drum accepts (granseg.fem.drum.DrumParameters), 1.
