@@ -3,6 +3,8 @@
 
 import json
 
+import numpy as np
+
 from granseg import config, hopper_ads
 from granseg import hopper_flow_diagnosis as diag
 from granseg import io as gio
@@ -23,7 +25,9 @@ for k, (scene, path) in enumerate(zip(p["scenes"], sm.input.flows, strict=True))
     progress((k + 1) / len(p["scenes"]), f"{scene}: {len(rows[scene])} samples", force=True)
     log.info("%s: %s", scene, summaries[scene])
 diag.write_table([r for rs in rows.values() for r in rs], sm.output.table)
-gio.write_text(json.dumps(summaries, indent=2) + "\n", sm.output.summary)
+strict = {sc: {k: (v if np.isfinite(v) else None) for k, v in d.items()}  # NaN -> null
+          for sc, d in summaries.items()}
+gio.write_text(json.dumps(strict, indent=2, allow_nan=False) + "\n", sm.output.summary)
 fig = plot.figure_flow_diagnosis(rows)
 for path in (sm.output.png, sm.output.pdf):
     fig.savefig(path, dpi=p["dpi"])

@@ -48,7 +48,7 @@ def figure_calibration(cal: dict):
     ax.set_xlabel("viscosity floor eta_min (Pa s)")
     ax.set_ylabel("maximum flowing-layer thickness delta0 (mm)")
     ax.set_title(f"Drum eta_min calibration: delta0 = {cal['delta0_m'] * 1e3:.2f} mm "
-                 f"({cal['relative_error'] * 100:+.2f} %), {cal['coarse_solves']} coarse + "
+                 f"({cal['relative_error'] * 100:+.2f} %)\n{cal['coarse_solves']} coarse + "
                  f"{cal['fine_solves']} fine solves, {cal['wall_time_s']:.0f} s", fontsize=9)
     ax.legend(fontsize=7)
     return fig
