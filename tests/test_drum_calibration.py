@@ -100,3 +100,18 @@ def test_a_first_guess_inside_the_tolerance_costs_one_solve():
     s = dc.CalibrationSettings(target=TARGET, initial=(eta * 1.01, 0.2), coarse_size=None)
     r = dc.calibrate_viscosity_floor(drum.DrumParameters(), s, solve=solve)
     assert r["converged"] and len(calls) == 1
+
+
+def test_calibration_figure_marks_every_solve_and_the_root():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from granseg.plotting import drum_calibration as plot
+
+    solve, _ = curve()
+    r = dc.calibrate_viscosity_floor(drum.DrumParameters(), dc.CalibrationSettings(
+        target=TARGET, coarse_size=0.006), solve=solve)
+    fig = plot.figure_calibration(json.loads(json.dumps(r)))
+    ax = fig.axes[0]
+    assert len(ax.texts) == len(r["evaluations"])  # each solve numbered
+    assert "calibrated eta_min" in " ".join(t.get_text() for t in ax.get_legend().get_texts())

@@ -69,3 +69,14 @@ def test_bad_input_one_line_error():
         diag.diagnose(crater().isel(time=[0]), friction_angle=18.4, outlet_diameter=0.025)
     with pytest.raises(ParameterError):
         diag.diagnose(crater(), friction_angle=18.4, outlet_diameter=0.025, band_cells=0)
+
+
+def test_figure_has_three_panels_per_hopper():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from granseg.plotting import hopper_flow_diagnosis as plot
+
+    rows = diag.diagnose(crater(), friction_angle=18.4, outlet_diameter=0.025, scene="h")
+    fig = plot.figure_flow_diagnosis({"a": rows, "b": rows})
+    assert len([a for a in fig.axes if a.get_title()]) == 6
