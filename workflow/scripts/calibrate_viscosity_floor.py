@@ -26,3 +26,7 @@ config.write_run_record(sm.output.record, params=p, inputs=[sm.input.mesh],
 log.info("eta_min = %.5g Pa s, delta0 = %.4g mm (%+.2f %%), %d coarse + %d fine solves, %.0f s",
          cal["viscosity_min_Pa_s"], cal["delta0_m"] * 1e3, cal["relative_error"] * 100,
          cal["coarse_solves"], cal["fine_solves"], cal["wall_time_s"])
+if not cal["converged"]:
+    log.warning("eta_min calibration did not reach rtol = %g: delta0 %+.2f %% off the target "
+                "(eta_min bounds %s Pa s); the run uses the closest eta_min found",
+                settings.rtol, cal["relative_error"] * 100, settings.bounds)
