@@ -80,6 +80,7 @@ scenes:
                                  #   numerics: it sets the layer thickness delta0 (3 mm mesh:
                                  #   13.0 mm at 0.05 Pa s, 14.4 mm at 0.1 Pa s; about 11 mm as
                                  #   eta_min -> 0 [measured]). Recorded in every FEM output.
+                                 #   The drum run uses it only with the calibration below off.
         viscosity_min_calibration:  # rule calibrate_viscosity_floor (granseg.fem.drum_calibration):
                                  #   eta_min such that the FEM delta0 matches the DEM delta0
           enabled: true          # true: the drum run and Table 1 take eta_min from the rule's
