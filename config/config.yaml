@@ -324,6 +324,33 @@ hopper_segregation:
     refine: 2                    # 1, twin ADS grid = flow grid refined this many times per direction
     noise: 0.01                  # 1, standard deviation of Gaussian noise added to x_i/x_f
     seed: 20240                  # seed of that noise
+  posterior:                     # posterior over S (granseg.uncertainty.calibrate): Gaussian
+                                 #   likelihood on the x_i/x_f samples, sigma^2 = noise^2 +
+                                 #   discrepancy^2 + interpolation^2, independent samples
+    prior: log-uniform           # p(S) ~ 1/S over the sweep's range (log-uniform | uniform) [assumed]
+    grid_points: 401             # 1, log-spaced S points of the posterior grid (the sweep's
+                                 #   curves interpolated linearly in log S per sample)
+    level: 0.9                   # 1, credible level of the interval (equal-tailed)
+    noise: null                  # 1, noise sigma of a measured reference's x_i/x_f when its CSV
+                                 #   has no '# noise_sigma:' line (the twin's is twin.noise) [assumed]
+    discrepancy: 0.0             # 1, model discrepancy sigma for a measured reference [assumed];
+                                 #   with the twin it is measured: the twin's noise-free curve
+                                 #   (2x finer grid) vs the sweep at the twin's S
+    interpolation: true          # add a quarter of the held-out interpolation RMS error
+  coverage:                      # does the interval mean what it says? (granseg.coverage)
+    coarsen: 4                   # 1, the study's sweep grid = flow grid coarsened this many times
+    twin_coarsen: 2              # 1, its twins' grid (finer than the sweep's, like the real twin)
+    percolation_length: [0.7e-3, 1.4e-3, 2.5e-3, 3.5e-3]  # m, true S of the twins, off the sweep
+                                 #   grid (the sweep is the calibration's) [assumed]
+    seeds: [101, 202, 303]       # noise seeds per true S (twin.noise); twins = S values x seeds
+  ensemble:                      # prediction ensembles (granseg.uncertainty.sample_members)
+    members: 8                   # 1, members per prediction case
+    seed: 4711                   # seed of the members' (S, D) draws
+    coarsen: 2                   # 1, member ADS grid = flow grid coarsened this many times (cost)
+    diffusivity_factor: 2.0      # 1, D prior: log-uniform in [D/f, D f]; the shear-rate
+                                 #   correlation's coefficient spans 0.04-0.11 (diffusivity.coefficient)
+                                 #   [literature, factor assumed]
+    level: 0.9                   # 1, band level (pointwise equal-tailed quantiles)
   snapshot_fractions: [0.0, 0.25, 0.5, 0.65, 0.8, 0.95]  # 1, M/M_total of the Fig. 10
                                  #   snapshots (15 deg), chosen around the arrival of the
                                  #   surface material and of the coarse column at the outlet

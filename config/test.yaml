@@ -78,6 +78,17 @@ hopper_segregation:
   twin:
     refine: 2
     noise: 0.001                 # 1, small: a tenth of the load gives a weak segregation signal
+  coverage:                      # 4 twins of the short test flow
+    coarsen: 4
+    twin_coarsen: 2
+    percolation_length: [1.4e-3, 2.5e-3]  # m
+    seeds: [1, 2]
+  ensemble:
+    members: 2                   # 1, two members per case
+    seed: 4711
+    coarsen: 2
+    diffusivity_factor: 2.0
+    level: 0.9
   snapshot_fractions: [0.0, 0.05, 0.1]
   surface_tracer:
     order_sensitivity:

@@ -124,6 +124,58 @@ def refine_flow(flow, factor: int) -> xr.Dataset:
     )
 
 
+def coarsen_flow(flow, factor: int) -> xr.Dataset:
+    """The flow on a grid ``factor`` times coarser in x and y (integer >= 1), for cheap
+    ensemble and coverage runs.
+
+    A coarse cell is a block of ``factor x factor`` cells (the grid is padded with empty cells
+    at its upper x and y ends to a whole number of blocks): its material fraction is the block
+    mean, its velocity the material-weighted block mean (plain mean in an empty block), and it
+    is an outlet cell when any of its cells is.
+    """
+    if int(factor) != factor or factor < 1:
+        raise ParameterError(f"coarsening factor must be a positive integer, got {factor!r}")
+    factor = int(factor)
+    ds = open_flow(flow)
+    if factor == 1:
+        return ds
+    x, y = ds.x.values, ds.y.values
+    nx, ny = -(-x.size // factor), -(-y.size // factor)
+
+    def blocks(a):
+        pad = [(0, 0)] * (a.ndim - 2) + [(0, ny * factor - y.size), (0, nx * factor - x.size)]
+        a = np.pad(a, pad)
+        return a.reshape(*a.shape[:-2], ny, factor, nx, factor)
+
+    phi = blocks(ds.material_fraction.values)
+    wsum = phi.sum(axis=(-3, -1))
+    mat = wsum / factor**2
+
+    def velocity(name):
+        v = blocks(ds[name].values)
+        weighted = np.divide((v * phi).sum(axis=(-3, -1)), wsum, out=v.mean(axis=(-3, -1)),
+                             where=wsum > 0)
+        return weighted
+
+    hx, hy = float(x[1] - x[0]), float(y[1] - y[0])
+    xc = x[0] - hx / 2 + factor * hx * (np.arange(nx) + 0.5)
+    yc = y[0] - hy / 2 + factor * hy * (np.arange(ny) + 0.5)
+    outlet = None
+    if "outlet" in ds:
+        outlet = blocks(ds.outlet.values.astype(float)).max(axis=(-3, -1)) > 0
+    keep = {k: v for k, v in ds.attrs.items()
+            if k not in ("Conventions", "title", "source", "history", "references")}
+    keep.pop("geometry", None)
+    keep.pop("periodic", None)
+    return io.flow_dataset(
+        xc, yc, velocity("velocity_x"), velocity("velocity_y"), np.clip(mat, 0.0, 1.0),
+        time=ds.time.values if "time" in ds.dims else None, outlet=outlet,
+        geometry=ds.attrs.get("geometry", "axisymmetric"),
+        title=f"{ds.attrs.get('title', 'flow')} coarsened {factor}x", what="coarsened flow field",
+        **{**keep, "coarsening_factor": factor},
+    )
+
+
 def shear_diffusivity(flow, *, coefficient: float, diameter: float,
                       gamma_min: float = 0.1) -> tuple[float, float]:
     """``(D, <gamma>)``: ``D = A <gamma> d^2`` (m^2/s) from the flow's strain-rate magnitude.

@@ -82,6 +82,14 @@ def hopper_reference(scene):
     return [f"{RESULTS}/{scene}/reference/synthetic_twin.csv"]
 
 
+def hopper_twin_clean(scene):
+    """The synthetic twin's noise-free curve (its model samples), or nothing with a measured
+    reference."""
+    if config["scenes"][scene].get("reference", {}).get("discharge"):
+        return []
+    return [f"{RESULTS}/{scene}/reference/twin_samples.csv"]
+
+
 def hopper_samples(scene, labels):
     return [f"{RESULTS}/{scene}/segregation/{r}/samples.csv" for r in labels]
 
@@ -91,7 +99,10 @@ def hopper_targets():
     if CAL_SCENE not in HOPPERS:
         return []
     out = (figure("fig08") + figure("fig09") + figure("hopper_geometry")
-           + [RESULTS + "/tables/calibration.csv", RESULTS + "/tables/hopper_geometry.csv"])
+           + [RESULTS + "/tables/calibration.csv", RESULTS + "/tables/hopper_geometry.csv",
+              RESULTS + "/tables/calibration_coverage.csv"])
+    if ENSEMBLE_CASES:
+        out.append(RESULTS + "/tables/ensemble_bands.csv")
     if PRED_SCENE in HOPPERS:
         out += figure("fig10") + figure("fig11")
     if PREDICTIONS.get(CAL_SCENE):
@@ -389,6 +400,7 @@ rule plot_hopper_curves:
         samples=lambda w: _curve_inputs(w.fig)["samples"],
         reference=lambda w: _curve_inputs(w.fig)["reference"],
         calibration=f"{RESULTS}/{CAL_SCENE}/calibration/calibration.json",
+        bands=lambda w: [] if w.fig == "08" else [RESULTS + "/tables/ensemble_bands.json"],
     output:
         png=report(RESULTS + "/figures/fig{fig}.png", caption="../report/hopper_curves.rst",
                    category="Hopper"),
@@ -431,12 +443,13 @@ def _curve_inputs(fig):
                          "labels": [f"{pred['geometry']['half_angle']:g} deg (mass flow), "
                                     "calibrated S",
                                     f"{CAL_SCENE} (funnel flow), S = {s_cal * 1e3:g} mm"],
-                         "panels": [2]}}
+                         "panels": [2], "bands": [f"{PRED_SCENE}/c{c0:g}", None]}}
     cs = PREDICTIONS[CAL_SCENE]
     ref = config["scenes"][CAL_SCENE].get("reference", {}).get("discharge")
     return {"samples": [_prediction(CAL_SCENE, c) for c in cs], "reference": reference_file(ref),
             "spec": {"title": f"{CAL_SCENE}: predictions at the calibrated S",
-                     "labels": [f"x_f = {c:g}" for c in cs], "panels": [1] * len(cs)}}
+                     "labels": [f"x_f = {c:g}" for c in cs], "panels": [1] * len(cs),
+                     "bands": [f"{CAL_SCENE}/c{c:g}" for c in cs]}}
 
 
 def _sweep_labels():
@@ -444,3 +457,77 @@ def _sweep_labels():
     return [hopper_run_label(S, c0, HSEG["geometry"])
             for S in config["scenes"][CAL_SCENE].get("calibration", {}).get("percolation_length", [])]
 
+
+
+# Prediction ensembles: members draw S from the calibration's posterior and D from its prior
+# (hopper_segregation.ensemble), one job each, on the flow grid coarsened ensemble.coarsen
+# times; the "central" member is the prediction at the calibrated S and configured D on that
+# grid (the grid's effect on the central curve).
+ENS = HSEG["ensemble"]
+ENSEMBLE_CASES = [(s, c) for s in HOPPERS for c in PREDICTIONS.get(s, [])]
+ENSEMBLE_MEMBERS = [str(k) for k in range(ENS["members"])]
+
+
+def ensemble_member_samples(scene, c0):
+    return [f"{RESULTS}/{scene}/ensemble/c{c0:g}/m{k}/samples.csv" for k in ENSEMBLE_MEMBERS]
+
+
+use rule hopper_prediction as hopper_ensemble_member with:
+    message:
+        "Ensemble member {wildcards.member} of {wildcards.scene}, fines {wildcards.c0}"
+    output:
+        concentration=temp(RESULTS + "/{scene}/ensemble/c{c0}/m{member}/concentration.nc"),
+        samples=RESULTS + "/{scene}/ensemble/c{c0}/m{member}/samples.csv",
+        record=RESULTS + "/{scene}/ensemble/c{c0}/m{member}/samples.yaml",
+    wildcard_constraints:
+        scene=_alternatives(HOPPERS),
+        c0=r"[0-9.]+",
+        member=r"[0-9]+|central",
+    params:
+        run=lambda w: ({"S": "calibrated", "c0": float(w.c0), "geometry": HSEG["geometry"]}
+                       if w.member == "central" else
+                       {"S": "member", "member": int(w.member), "c0": float(w.c0),
+                        "geometry": HSEG["geometry"]}),
+        diffusivity=lambda w: hopper_diffusivity(w.scene),
+        sample_fraction=HSEG["sample_fraction"],
+        output_every=HSEG["output_every"],
+        scheme=HSEG["scheme"],
+        refine=1,
+        coarsen=ENS["coarsen"],
+        ensemble=ENS,
+        code=script_code("run_hopper_ads.py"),
+    log:
+        RESULTS + "/{scene}/logs/hopper_ensemble_member/c{c0}_m{member}.log",
+    benchmark:
+        RESULTS + "/{scene}/benchmarks/hopper_ensemble_member/c{c0}_m{member}.tsv"
+    priority: 0
+    resources:
+        mem_mb=2000,
+        runtime=15,
+
+
+rule tabulate_ensemble_bands:
+    message:
+        "Median and band of every prediction ensemble, band widths and the grid's effect"
+    input:
+        members=[f for s, c in ENSEMBLE_CASES for f in ensemble_member_samples(s, c)],
+        central=[f"{RESULTS}/{s}/ensemble/c{c:g}/mcentral/samples.csv" for s, c in ENSEMBLE_CASES],
+        full=[_prediction(s, c) for s, c in ENSEMBLE_CASES],
+        calibration=f"{RESULTS}/{CAL_SCENE}/calibration/calibration.json",
+    output:
+        table=report(RESULTS + "/tables/ensemble_bands.csv",
+                     caption="../report/ensemble_bands.rst", category="Hopper"),
+        bands=RESULTS + "/tables/ensemble_bands.json",
+        record=RESULTS + "/tables/ensemble_bands.yaml",
+    params:
+        cases=[{"scene": s, "c0": c} for s, c in ENSEMBLE_CASES],
+        ensemble=ENS,
+        code=script_code("tabulate_ensemble_bands.py"),
+    log:
+        RESULTS + "/logs/tabulate_ensemble_bands.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/tabulate_ensemble_bands.py"

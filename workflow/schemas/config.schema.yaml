@@ -116,7 +116,7 @@ properties:
     description: Hopper discharge segregation, S calibration and its synthetic twin (granseg.hopper_ads).
     additionalProperties: false
     required: [sample_fraction, output_every, scheme, geometry, calibration_fines, diffusivity,
-               twin, snapshot_fractions]
+               twin, posterior, coverage, ensemble, snapshot_fractions]
     properties:
       sample_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1,
                         description: "Discharged sample size, share of the initial load, 1."}
@@ -147,6 +147,53 @@ properties:
           refine: {type: integer, minimum: 2, description: "Grid refinement of the twin run, 1."}
           noise: {type: number, minimum: 0, description: "Noise standard deviation on x_i/x_f, 1."}
           seed: {type: integer, minimum: 0, description: "Seed of the noise."}
+      posterior:
+        type: object
+        description: Posterior over S of the calibration (granseg.uncertainty.calibrate).
+        additionalProperties: false
+        required: [prior, grid_points, level, noise, discrepancy, interpolation]
+        properties:
+          prior: {enum: [log-uniform, uniform], description: "Prior over the sweep's S range."}
+          grid_points: {type: integer, minimum: 11, description: "Posterior grid points, 1."}
+          level: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1,
+                  description: "Credible level of the interval, 1."}
+          noise: {type: ["number", "null"], exclusiveMinimum: 0,
+                  description: "Noise sigma of a measured reference's x_i/x_f, 1; null = from its CSV."}
+          discrepancy: {type: number, minimum: 0,
+                        description: "Model discrepancy sigma of a measured reference, 1."}
+          interpolation: {type: boolean,
+                          description: "Add the held-out interpolation error (a quarter) to sigma."}
+      coverage:
+        type: object
+        description: Coverage of the credible interval over synthetic twins (granseg.coverage).
+        additionalProperties: false
+        required: [coarsen, twin_coarsen, percolation_length, seeds]
+        properties:
+          coarsen: {type: integer, minimum: 1, description: "Sweep grid coarsening, 1."}
+          twin_coarsen: {type: integer, minimum: 1, description: "Twin grid coarsening, 1."}
+          percolation_length:
+            type: array
+            minItems: 1
+            items: {type: number, exclusiveMinimum: 0}
+            description: "True S of the twins, m."
+          seeds:
+            type: array
+            minItems: 1
+            items: {type: integer, minimum: 0}
+            description: "Noise seeds per true S."
+      ensemble:
+        type: object
+        description: Prediction ensembles drawn from the S posterior and the D prior.
+        additionalProperties: false
+        required: [members, seed, coarsen, diffusivity_factor, level]
+        properties:
+          members: {type: integer, minimum: 1, description: "Members per case, 1."}
+          seed: {type: integer, minimum: 0, description: "Seed of the draws."}
+          coarsen: {type: integer, minimum: 1, description: "Member grid coarsening, 1."}
+          diffusivity_factor: {type: number, minimum: 1,
+                               description: "D prior: log-uniform in [D/f, D f], 1."}
+          level: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1,
+                  description: "Band level, 1."}
       snapshot_fractions:
         type: array
         minItems: 1

@@ -18,8 +18,17 @@ ref, kind = None, None
 if sm.input.reference:
     rm, rx, rh = hopper_ads.read_curve_csv(sm.input.reference[0])
     ref, kind = (rm, rx), hopper_ads.reference_kind(rh)
+bands = None
+if sm.input.bands:  # ensemble bands of the curves that have one
+    allb = json.loads(open(list(sm.input.bands)[0]).read())
+    bands = []
+    for key in spec.get("bands") or [None] * len(curves):
+        b = allb.get(key) if key else None
+        if b is not None:
+            b = {**b, "label": f"{b['members']} members, grid effect {b['grid_effect']:.2g}"}
+        bands.append(b)
 title = f"{spec['title']} (calibrated S = {cal['S_opt'] * 1e3:g} mm)"
-fig = hopper.curves(curves, ref, title=title, reference_label=kind)
+fig = hopper.curves(curves, ref, title=title, reference_label=kind, bands=bands)
 save_figure(fig, sm.output.png, sm.output.pdf, dpi=sm.params.dpi)
 config.write_run_record(sm.output.record, params=dict(sm.params), inputs=list(sm.input),
                         outputs=[sm.output.png, sm.output.pdf])

@@ -3,18 +3,29 @@ concentration file, discharged samples x_i/x_f vs M/M_total and, for the twin, t
 
 import json
 
-from granseg import config, hopper_ads, io, metadata
+from granseg import config, hopper_ads, io, metadata, uncertainty
 from granseg.progress import Progress
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 log = config.log_to(sm.log[0], verbose=sm.config.get("verbose", False))
 p = dict(sm.params)
 run = dict(p["run"])
+d_factor = 1.0
 if run["S"] == "calibrated":
     run["S"] = json.loads(open(sm.input.calibration).read())["S_opt"]
+elif run["S"] == "member":  # an ensemble member: S from the posterior, D a factor of its prior
+    e = p["ensemble"]
+    member = uncertainty.sample_members(
+        json.loads(open(sm.input.calibration).read())["posterior"], n=run["member"] + 1,
+        diffusivity_factor=e["diffusivity_factor"], seed=e["seed"])[run["member"]]
+    run["S"], d_factor = member["S"], member["D_factor"]
+    log.info("ensemble member %d (seed %d): S = %.4g m, D factor %.4g", run["member"],
+             e["seed"], run["S"], d_factor)
 flow = hopper_ads.open_flow(sm.input.flow)
 if p["refine"] > 1:
     flow = hopper_ads.refine_flow(flow, p["refine"])
+if p.get("coarsen", 1) > 1:
+    flow = hopper_ads.coarsen_flow(flow, p["coarsen"])
 d = p["diffusivity"]
 if d["model"] == "config":
     D, how = d["value"], "configured"
@@ -31,7 +42,7 @@ else:
 log.info("D: %s, S = %.4g m, c0 = %g, %s", how if d["model"] == "shear_field" else
          f"{D:.4g} m2/s ({how})", run["S"], run["c0"], run["geometry"])
 ds = hopper_ads.run_discharge(
-    flow, diffusivity=D, percolation_length=run["S"], initial_fines=run["c0"],
+    flow, diffusivity=D * d_factor, percolation_length=run["S"], initial_fines=run["c0"],
     geometry=run["geometry"], output_every=p["output_every"], scheme=p["scheme"],
     progress=Progress(log.info),
 )
@@ -43,6 +54,7 @@ header = {
     "source": f"granseg model run (granseg.hopper_ads), git {metadata.git_revision()}",
     "kind": "model", "percolation_length_m": run["S"], "diffusivity_m2_per_s": D,
     "initial_fines": run["c0"], "geometry": run["geometry"], "refine": p["refine"],
+    "coarsen": p.get("coarsen", 1), "diffusivity_factor": d_factor,
     "sample_fraction": p["sample_fraction"],
     "fines_relative_change": ds.attrs["fines_relative_change"],
     "redistributed_fines_rel": ds.attrs.get("redistributed_fines_rel", 0.0),

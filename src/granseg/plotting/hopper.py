@@ -14,12 +14,15 @@ from .. import hopper_ads
 
 
 def curves(curves, reference=None, *, title: str, reference_label: str | None = None,
-           compare=None):
+           compare=None, bands=None):
     """x_i/x_f vs M/M_total of model curves ``[(label, m, x), ...]`` with an optional reference
-    ``(m, x)`` drawn as points and labelled by its kind."""
+    ``(m, x)`` drawn as points and labelled by its kind; ``bands`` (one per curve or None) are
+    ensemble bands (:func:`band`) drawn in the colour of their curve."""
     fig, ax = plt.subplots(figsize=(9.0, 4.4), constrained_layout=True)
-    for label, m, x in curves:
-        ax.plot(m, x, "-", marker=".", label=label)
+    for k, (label, m, x) in enumerate(curves):
+        ax.plot(m, x, "-", marker=".", label=label, color=f"C{k}")
+        if bands is not None and bands[k] is not None:
+            band(ax, bands[k], label=bands[k].get("label", "ensemble"), color=f"C{k}")
     if reference is not None:
         ax.plot(reference[0], reference[1], "ks", mfc="none", ms=5,
                 label=textwrap.fill(f"reference ({reference_label})", 40))
@@ -46,11 +49,31 @@ def calibration(result: dict):
     if result.get("synthetic_twin"):
         ax.axvline(result["twin_S"] * 1e3, color="k", ls="--", lw=0.8,
                    label=f"twin's S = {result['twin_S'] * 1e3:g} mm")
+    post = result.get("posterior")
+    if post is not None:
+        lvl = 100 * post["level"]
+        ax.axvspan(post["lower"] * 1e3, post["upper"] * 1e3, color="C1", alpha=0.3,
+                   label=f"{lvl:g} % credible interval [{post['lower'] * 1e3:.3g}, "
+                         f"{post['upper'] * 1e3:.3g}] mm")
+        ax.axvline(post["median"] * 1e3, color="C1", lw=1.2,
+                   label=f"posterior median S = {post['median'] * 1e3:.3g} mm")
+        ax2 = ax.twinx()
+        ax2.plot(np.asarray(post["S_grid"]) * 1e3, np.asarray(post["density"]) * 1e-3, "C1-",
+                 lw=0.8)
+        ax2.set_ylabel("posterior density (1/mm)", color="C1", fontsize=8)
+        ax2.set_ylim(bottom=0)
     ax.set_xlabel("percolation length S (mm)")
     ax.set_ylabel("mean |x_i/x_f - reference|")
     ax.set_title(textwrap.fill(f"reference: {result['reference_kind']}", 70), fontsize=8)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=7)
     return fig
+
+
+def band(ax, b: dict, *, label: str, color: str = "C0") -> None:
+    """Shade an ensemble band (:func:`granseg.uncertainty.bands`) with its median on ``ax``."""
+    ax.fill_between(b["m"], b["lower"], b["upper"], color=color, alpha=0.25, lw=0,
+                    label=f"{label}: {100 * b['level']:g} % band")
+    ax.plot(b["m"], b["median"], "--", color=color, lw=1.0, label=f"{label}: band median")
 
 
 def snapshot_times(ds: xr.Dataset, fractions) -> list[float]:
