@@ -326,16 +326,21 @@ hopper_segregation:
     seed: 20240                  # seed of that noise
   posterior:                     # posterior over S (granseg.uncertainty.calibrate): Gaussian
                                  #   likelihood on the x_i/x_f samples, sigma^2 = noise^2 +
-                                 #   discrepancy^2 + interpolation^2, independent samples
+                                 #   discrepancy^2 + interpolation^2, independent samples, then
+                                 #   convolved in log S with N(0, discrepancy_log_S^2)
     prior: log-uniform           # p(S) ~ 1/S over the sweep's range (log-uniform | uniform) [assumed]
     grid_points: 401             # 1, log-spaced S points of the posterior grid (the sweep's
                                  #   curves interpolated linearly in log S per sample)
     level: 0.9                   # 1, credible level of the interval (equal-tailed)
     noise: null                  # 1, noise sigma of a measured reference's x_i/x_f when its CSV
                                  #   has no '# noise_sigma:' line (the twin's is twin.noise) [assumed]
-    discrepancy: 0.0             # 1, model discrepancy sigma for a measured reference [assumed];
-                                 #   with the twin it is measured: the twin's noise-free curve
-                                 #   (2x finer grid) vs the sweep at the twin's S
+    discrepancy: 0.0             # 1, model discrepancy sigma (independent per sample) for a
+                                 #   measured reference [assumed]; with the twin it is measured:
+                                 #   the RMS residual of the sweep's least-squares fit to the
+                                 #   twin's noise-free curve (its 2x finer grid)
+    discrepancy_log_S: 0.0       # 1, the discrepancy's S-like part for a measured reference: sd of
+                                 #   log S convolved into the posterior [assumed]; with the twin,
+                                 #   |log(S_fit / S_twin)| of that fit
     interpolation: true          # add a quarter of the held-out interpolation RMS error
   coverage:                      # does the interval mean what it says? (granseg.coverage)
     coarsen: 4                   # 1, the study's sweep grid = flow grid coarsened this many times

@@ -55,18 +55,30 @@ def test_interpolation_in_log_S_is_exact_for_the_family_and_the_holdout_says_so(
         uncertainty.interpolate_curves(SWEEP, family(SWEEP), 1.0)
 
 
-def test_calibrate_adds_the_measured_discrepancy_in_quadrature():
-    """A clean curve off the family by a constant 0.03 gives a discrepancy of 0.03, so with
-    noise 0.04 the likelihood's sigma is 0.05 (the family interpolates exactly)."""
+def test_calibrate_splits_a_measured_discrepancy_into_a_shift_of_S_and_a_residual():
+    """A clean curve off the family by a constant 0.03: the least-squares fit in u moves by
+    du = 0.03 sum b / sum b^2 (the S-like part), the residual b du - 0.03 stays. With noise
+    0.04 the likelihood's sigma is sqrt(0.04^2 + residual^2); convolving the Gaussian posterior
+    in u with N(0, du^2) gives the variance sigma^2 / sum b^2 + du^2, exactly."""
     m = np.linspace(0.05, 0.95, A.size)
     models = [(m, x) for x in family(SWEEP)]
     clean = (m, family(2e-3)[0] + 0.03)
-    out = uncertainty.calibrate(SWEEP, models, m, clean[1], noise=0.04, clean=clean,
-                                S_clean=2e-3)
-    assert out["discrepancy_sigma"] == pytest.approx(0.03)
-    assert out["interpolation_sigma"] < 1e-12
-    assert out["sigma"] == pytest.approx(0.05)
-    assert out["points"] == A.size
+    ref = family(2e-3)[0] + 0.04 * np.random.default_rng(9).standard_normal(A.size)
+    out = uncertainty.calibrate(SWEEP, models, m, ref, noise=0.04, clean=clean, S_clean=2e-3,
+                                n_grid=4001)
+    du = 0.03 * B.sum() / np.sum(B**2)
+    resid = np.sqrt(np.mean((B * du - 0.03) ** 2))
+    step = np.log(SWEEP[-1] / SWEEP[0]) / 4000  # the fit is a grid point
+    assert out["discrepancy_log_S"] == pytest.approx(abs(du), abs=step)
+    assert out["discrepancy_sigma"] == pytest.approx(resid, rel=5e-2)
+    assert out["interpolation_sigma"] < 1e-12 and out["points"] == A.size
+    sigma = np.sqrt(0.04**2 + out["discrepancy_sigma"] ** 2)
+    assert out["sigma"] == pytest.approx(sigma)
+    u, sd = exact(ref, sigma)
+    sd = np.sqrt(sd**2 + out["discrepancy_log_S"] ** 2)
+    assert out["median"] == pytest.approx(np.exp(u), rel=3e-3)
+    assert out["lower"] == pytest.approx(np.exp(u - Z90 * sd), rel=3e-3)
+    assert out["upper"] == pytest.approx(np.exp(u + Z90 * sd), rel=3e-3)
 
 
 def test_ninety_percent_intervals_cover_ninety_percent_of_exact_problems():

@@ -5,8 +5,9 @@ A cheap copy of the calibration (:func:`granseg.uncertainty.calibrate`) on a coa
 the S sweep on the flow grid coarsened ``coarsen`` times, synthetic twins on a grid coarsened
 ``twin_coarsen`` times (finer than the sweep's, as the real twin is finer than the real sweep),
 at true S values off the sweep grid, each with several noise seeds. The twins' grid discrepancy
-is measured once, at ``discrepancy_S`` (a swept value), from one twin-grid run against the sweep
-run there, and used for every twin (a true S is never used to set a twin's own sigma). Every
+(its S-like part and the residual, :func:`granseg.uncertainty.measure_discrepancy`) is measured
+once, from one twin-grid run at ``discrepancy_S`` fitted by the sweep, and used for every twin
+(a true S is never used to set a twin's own discrepancy). Every
 twin then gets the same posterior as the pipeline's calibration, and the study counts the
 intervals that hold the true S.
 """
@@ -68,14 +69,14 @@ def coverage_study(flow, *, sweep, truths, seeds, discrepancy_S: float, diffusiv
             part.done(f"{len(s['m_mid'])} samples")
     wall = time.perf_counter() - t0
     models, twins = curves[:len(sweep)], curves[len(sweep):]
-    dm, dx = twins[0]
-    mask, X = uncertainty.curves_at(dm, models)
-    disc = uncertainty.rms(uncertainty.interpolate_curves(sweep, X, discrepancy_S)[0], dx[mask])
+    d = uncertainty.measure_discrepancy(sweep, models, twins[0], discrepancy_S,
+                                        n_grid=q["grid_points"])
     rows = []
     for S_true, (m, x) in zip(truths, twins[1:], strict=True):
         for seed in seeds:
             ref = hopper_ads.add_noise(x, noise, seed)
-            post = uncertainty.calibrate(sweep, models, m, ref, noise=noise, discrepancy=disc,
+            post = uncertainty.calibrate(sweep, models, m, ref, noise=noise,
+                                         discrepancy=d["discrepancy"], shift=d["log_S"],
                                          interpolation=q["interpolation"], prior=q["prior"],
                                          n_grid=q["grid_points"], level=q["level"])
             rows.append({"true_percolation_length_m": float(S_true), "seed": int(seed),
@@ -86,8 +87,11 @@ def coverage_study(flow, *, sweep, truths, seeds, discrepancy_S: float, diffusiv
                                [r["lower_m"] for r in rows], [r["upper_m"] for r in rows])
     widths = np.array([r["upper_m"] - r["lower_m"] for r in rows])
     summary = {**cov, "level": q["level"], "noise_sigma": float(noise),
-               "discrepancy_sigma": disc, "discrepancy_S_m": float(discrepancy_S),
+               "discrepancy_sigma": d["discrepancy"], "discrepancy_log_S": d["log_S"],
+               "discrepancy_S_fit_m": d["S_fit"], "discrepancy_S_m": float(discrepancy_S),
                "coarsen": int(coarsen), "twin_coarsen": int(twin_coarsen),
                "sweep_m": [float(S) for S in sweep], "mean_interval_width_m": float(widths.mean()),
                "runs": len(runs), "runs_wall_time_s": wall}
-    return {"rows": rows, "summary": summary}
+    return {"rows": rows, "summary": summary,
+            "curves": [{"kind": k, "S": float(S), "m": c[0].tolist(), "x": c[1].tolist()}
+                       for (_, S, k), c in zip(runs, curves, strict=True)]}

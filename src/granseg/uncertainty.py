@@ -8,7 +8,10 @@ curve ``r_j`` (``x_i/x_f`` at its points ``m_j`` inside every sweep run's range)
 with ``x_j(S)`` the model curve at ``m_j``, ``sigma_n`` the reference's noise and ``sigma_d`` a
 model discrepancy (the twin is made on a finer ADS grid than the sweep, so the model at the
 twin's own S misses it by a grid error; a measured curve differs from the model for reasons no
-sweep sees). The likelihood is ``L(S) = prod_j N(r_j; x_j(S), sigma^2)``. The prior is
+sweep sees), plus ``sigma_i`` for the interpolation in S. The likelihood is
+``L(S) = prod_j N(r_j; x_j(S), sigma^2)``. A discrepancy is mostly not independent noise: a
+coarser grid segregates like another S. That part is a shift of S, and the posterior in
+``log S`` is convolved with ``N(0, shift^2)`` (:func:`calibrate`, :func:`widen`). The prior is
 log-uniform (``p(S) ~ 1/S``) over the sweep's range. ``x_j(S)`` between swept values is linear
 in ``log S`` per sample (:func:`interpolate_curves`); the posterior is evaluated on a finer
 log-spaced grid, normalised by the trapezoidal rule in S, and summarised by its median and the
@@ -111,7 +114,8 @@ def cumulative(S, density) -> np.ndarray:
 def posterior(S, X, ref, *, sigma: float, n_grid: int = 401, prior: str = "log-uniform",
               level: float = 0.9) -> dict:
     """Posterior over S from sweep curves ``X`` (``(n_S, n)`` at the reference points) and the
-    reference values ``ref`` (``n``), Gaussian likelihood of standard deviation ``sigma``.
+    reference values ``ref`` (``n``), Gaussian likelihood of standard deviation ``sigma``
+    (independent samples).
 
     ``prior``: ``log-uniform`` (``p ~ 1/S``) or ``uniform`` over ``[min S, max S]``. The grid is
     ``n_grid`` log-spaced points of that range. Returns ``S_grid``, ``density`` (1/m),
@@ -186,9 +190,19 @@ def bands(curves, level: float = 0.9) -> dict:
 
 
 def calibrate(S, models, ref_m, ref_x, *, noise: float, discrepancy: float | None = None,
-              clean=None, S_clean: float | None = None, interpolation: bool = True,
-              prior: str = "log-uniform", n_grid: int = 401, level: float = 0.9) -> dict:
+              shift: float | None = None, clean=None, S_clean: float | None = None,
+              interpolation: bool = True, prior: str = "log-uniform", n_grid: int = 401,
+              level: float = 0.9) -> dict:
     """The posterior calibration of S against one reference curve.
+
+    The model's discrepancy has two parts. A part that looks like a change of S (a coarser
+    grid segregates like a different S): ``shift``, the standard deviation of that change in
+    ``log S``; the posterior in ``log S`` is convolved with a normal of that width (the shift's
+    sign is not taken as known). And the rest, ``discrepancy``, independent on each sample.
+    Both are measured when a clean curve is given (the reference without its noise at a known
+    ``S_clean``, e.g. a synthetic twin's model curve on its finer grid): the clean curve is
+    fitted by the sweep (least squares over the posterior grid): ``shift = |log(S_fit /
+    S_clean)|`` and ``discrepancy`` the RMS residual of that fit.
 
     Parameters
     ----------
@@ -200,33 +214,69 @@ def calibrate(S, models, ref_m, ref_x, *, noise: float, discrepancy: float | Non
         The reference curve; its points inside every model curve's range enter the likelihood.
     noise : float
         ``sigma_n``, the reference's noise (standard deviation on ``x_i/x_f``).
-    discrepancy : float or None
-        ``sigma_d``; None: measured as the RMS difference between ``clean`` (the reference
-        without its noise, ``(m, x)``, e.g. a synthetic twin's model curve) and the sweep
-        interpolated at ``S_clean``.
+    discrepancy, shift : float or None
+        The two discrepancy parts (1 and ``log S``); None: measured from ``clean``.
     interpolation : bool
         Add ``sigma_i``, a quarter of the largest held-out interpolation RMS error
         (:func:`holdout_error`; a quarter: linear interpolation's error falls as the square of
         the spacing, and a held-out value sits in a gap twice the sweep's), in quadrature.
 
-    Returns :func:`posterior`'s record with ``noise_sigma``, ``discrepancy_sigma``,
-    ``interpolation_sigma``, ``holdout`` and ``points``.
+    Returns :func:`posterior`'s record (after the convolution) with ``noise_sigma``,
+    ``discrepancy_sigma``, ``discrepancy_log_S``, ``S_fit_clean``, ``interpolation_sigma``,
+    ``holdout`` and ``points``.
     """
     S = np.asarray(S, float)
     mask, X = curves_at(ref_m, models)
     r = np.asarray(ref_x, float)[mask]
     hold = holdout_error(S, X) if S.size >= 3 else []
     sig_i = max(h["rms"] for h in hold) / 4 if interpolation and hold else 0.0
-    if discrepancy is None:
+    s_fit = None
+    if discrepancy is None or shift is None:
         if clean is None or S_clean is None:
-            raise ParameterError("a discrepancy, or a clean curve and its S, is needed")
-        xc = np.interp(np.asarray(ref_m, float)[mask], *map(np.asarray, clean))
-        discrepancy = rms(interpolate_curves(S, X, S_clean)[0], xc)
-        source = f"measured: clean reference vs the sweep at S = {S_clean:.4g} m"
+            raise ParameterError("the discrepancy parts, or a clean curve and its S, are needed")
+        d = measure_discrepancy(S, models, clean, S_clean, n_grid=n_grid)
+        s_fit = d["S_fit"]
+        discrepancy = d["discrepancy"] if discrepancy is None else discrepancy
+        shift = d["log_S"] if shift is None else shift
+        source = f"measured: clean reference at S = {S_clean:.4g} m fitted by the sweep"
     else:
         source = "configured"
     sigma = float(np.sqrt(noise**2 + discrepancy**2 + sig_i**2))
     post = posterior(S, X, r, sigma=sigma, n_grid=n_grid, prior=prior, level=level)
+    if shift > 0:
+        post = widen(post, shift)
     return {**post, "noise_sigma": float(noise), "discrepancy_sigma": float(discrepancy),
+            "discrepancy_log_S": float(shift), "S_fit_clean": s_fit,
             "discrepancy_source": source, "interpolation_sigma": float(sig_i),
             "holdout": hold, "points": int(mask.sum())}
+
+
+def measure_discrepancy(S, models, clean, S_clean: float, *, n_grid: int = 401) -> dict:
+    """The model's discrepancy from a clean curve ``(m, x)`` made at a known ``S_clean``:
+    the sweep ``models`` (at ``S``) interpolated in log S is fitted to it by least squares
+    over ``n_grid`` log-spaced S; ``{"S_fit", "log_S": |log(S_fit / S_clean)|,
+    "discrepancy": RMS residual of the fit}``."""
+    S = np.asarray(S, float)
+    mask, X = curves_at(clean[0], models)
+    xc = np.asarray(clean[1], float)[mask]
+    grid = np.geomspace(S.min(), S.max(), int(n_grid))
+    sq = np.sum((interpolate_curves(S, X, grid) - xc[None, :]) ** 2, axis=1)
+    k = int(np.argmin(sq))
+    return {"S_fit": float(grid[k]), "log_S": abs(float(np.log(grid[k] / S_clean))),
+            "discrepancy": float(np.sqrt(sq[k] / xc.size))}
+
+
+def widen(post: dict, shift: float) -> dict:
+    """:func:`posterior`'s record with its density convolved in ``log S`` with a normal of
+    standard deviation ``shift`` (truncated to the grid and renormalised), summaries redone."""
+    S = np.asarray(post["S_grid"], float)
+    u = np.log(S)
+    du = float(np.mean(np.diff(u)))
+    q = np.asarray(post["density"], float) * S  # density in log S
+    K = np.exp(-0.5 * ((u[:, None] - u[None, :]) / shift) ** 2)
+    qn = K @ q * du
+    p = qn / S
+    p /= cumulative_norm(S, p)
+    med, lo, hi = credible_interval(S, p, post["level"])
+    return {**post, "density": p.tolist(), "median": med, "lower": lo, "upper": hi,
+            "S_max_posterior": float(S[int(np.argmax(p))])}

@@ -151,7 +151,8 @@ properties:
         type: object
         description: Posterior over S of the calibration (granseg.uncertainty.calibrate).
         additionalProperties: false
-        required: [prior, grid_points, level, noise, discrepancy, interpolation]
+        required: [prior, grid_points, level, noise, discrepancy, discrepancy_log_S,
+                   interpolation]
         properties:
           prior: {enum: [log-uniform, uniform], description: "Prior over the sweep's S range."}
           grid_points: {type: integer, minimum: 11, description: "Posterior grid points, 1."}
@@ -161,6 +162,8 @@ properties:
                   description: "Noise sigma of a measured reference's x_i/x_f, 1; null = from its CSV."}
           discrepancy: {type: number, minimum: 0,
                         description: "Model discrepancy sigma of a measured reference, 1."}
+          discrepancy_log_S: {type: number, minimum: 0,
+                              description: "S-like discrepancy of a measured reference, sd of log S."}
           interpolation: {type: boolean,
                           description: "Add the held-out interpolation error (a quarter) to sigma."}
       coverage:

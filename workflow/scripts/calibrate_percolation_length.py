@@ -31,24 +31,25 @@ if twin:
                          f"step ({opt['step']:.3g} m) from the twin's S = {s_true:.4g} m")
 q = p.posterior
 if twin:  # the twin's noise is the configured one; its grid error is measured at its own S
-    noise, disc = p.twin_noise, None
+    noise, disc, shift = p.twin_noise, None, None
     cm, cx, _ = hopper_ads.read_curve_csv(list(sm.input.twin_clean)[0])
     clean = (cm, cx)
 else:
     noise = float(header.get("noise_sigma", q["noise"] if q["noise"] is not None else "nan"))
-    disc, clean = q["discrepancy"], None
+    disc, shift, clean = q["discrepancy"], q["discrepancy_log_S"], None
     if not noise > 0:
         raise SystemExit("calibration: the measured reference states no noise (a '# noise_sigma:'"
                          " line or hopper_segregation.posterior.noise)")
 post = uncertainty.calibrate(p.percolation_lengths, models, rm, rx, noise=noise,
-                             discrepancy=disc, clean=clean,
+                             discrepancy=disc, shift=shift, clean=clean,
                              S_clean=result.get("twin_S"), interpolation=q["interpolation"],
                              prior=q["prior"], n_grid=q["grid_points"], level=q["level"])
 result["posterior"] = post
-log.info("posterior (%s prior, sigma = %.3g: noise %.3g, discrepancy %.3g, interpolation %.3g):"
-         " median S = %.4g m, %g %% interval [%.4g, %.4g] m", post["prior"], post["sigma"],
-         post["noise_sigma"], post["discrepancy_sigma"], post["interpolation_sigma"],
-         post["median"], 100 * post["level"], post["lower"], post["upper"])
+log.info("posterior (%s prior, sigma = %.3g: noise %.3g, discrepancy %.3g, interpolation %.3g;"
+         " S-like discrepancy %.3g in log S): median S = %.4g m, %g %% interval [%.4g, %.4g] m",
+         post["prior"], post["sigma"], post["noise_sigma"], post["discrepancy_sigma"],
+         post["interpolation_sigma"], post["discrepancy_log_S"], post["median"],
+         100 * post["level"], post["lower"], post["upper"])
 for h in post["holdout"]:
     log.info("interpolation check: S = %.4g m left out, RMS error %.3g (max %.3g)", h["S"],
              h["rms"], h["max"])
