@@ -148,3 +148,25 @@ def test_coarsened_flow_keeps_the_material_and_the_outlet():
     assert volume(coarse) == pytest.approx(volume(vessel), rel=0.05)
     with pytest.raises(ParameterError, match="coarsening factor"):
         hopper_ads.coarsen_flow(vessel, 1.5)
+
+
+def test_fig09_shades_the_credible_interval_and_fig11_the_band():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from granseg.plotting import hopper
+
+    post = uncertainty.posterior(SWEEP, family(SWEEP), family(2e-3)[0], sigma=0.05)
+    result = {"percolation_lengths": list(SWEEP), "errors": list(np.linspace(1, 2, SWEEP.size)),
+              "S_opt": SWEEP[0], "error_opt": 1.0, "reference_kind": "test",
+              "synthetic_twin": False, "posterior": post}
+    ax = hopper.calibration(result).axes[0]
+    spans = [p for p in ax.patches if p.get_alpha() == 0.3]
+    assert len(spans) == 1
+    ext = spans[0].get_window_extent().transformed(ax.transData.inverted()).intervalx
+    assert tuple(ext) == pytest.approx((post["lower"] * 1e3, post["upper"] * 1e3))
+    m = np.linspace(0.1, 0.9, 5)
+    b = {**uncertainty.bands([(m, m * 0 + k) for k in range(5)]), "level": 0.9, "label": "b"}
+    fig = hopper.curves([("run", m, m * 0 + 2.0)], title="t", bands=[b])
+    labels = fig.axes[0].get_legend_handles_labels()[1]
+    assert "b: 90 % band" in labels and "b: band median" in labels
