@@ -55,7 +55,9 @@ def coverage_study(flow, *, sweep, truths, seeds, discrepancy_S: float, diffusiv
     fine = hopper_ads.coarsen_flow(fl, twin_coarsen)
     runs = [(coarse, S, "sweep") for S in sweep]
     runs += [(fine, S, "twin") for S in [discrepancy_S, *truths]]
-    cost = (coarsen / twin_coarsen) ** 3  # cells x steps of a twin-grid run per sweep run
+    # a twin-grid run's cost per sweep run: measured nearer the cell ratio than cells x steps
+    # on these small grids (fixed costs per step weigh more on the coarser one)
+    cost = (coarsen / twin_coarsen) ** 2
     parts = members(progress, [1.0 if k == "sweep" else cost for _, _, k in runs],
                     [f"{k} run at S = {S:.3g} m" for _, S, k in runs])
     curves, t0 = [], time.perf_counter()
