@@ -494,7 +494,8 @@ use rule hopper_prediction as hopper_ensemble_member with:
         scheme=HSEG["scheme"],
         refine=1,
         coarsen=ENS["coarsen"],
-        ensemble=ENS,
+        # not the member count: a larger ensemble keeps the members it has
+        ensemble={k: ENS[k] for k in ("seed", "diffusivity_factor")},
         code=script_code("run_hopper_ads.py"),
     log:
         RESULTS + "/{scene}/logs/hopper_ensemble_member/c{c0}_m{member}.log",
