@@ -170,3 +170,27 @@ def test_fig09_shades_the_credible_interval_and_fig11_the_band():
     fig = hopper.curves([("run", m, m * 0 + 2.0)], title="t", bands=[b])
     labels = fig.axes[0].get_legend_handles_labels()[1]
     assert "b: 90 % band" in labels and "b: band median" in labels
+
+
+def test_coverage_study_calibrates_every_twin_and_counts_the_covered():
+    """On the small emptying vessel: a sweep on a 2x coarser grid, twins on the vessel's grid
+    at a true S between swept values; every twin is calibrated, the count matches the rows,
+    and the grid discrepancy measured at the swept S is the same for all."""
+    from granseg import coverage
+    from granseg.progress import Progress
+
+    lines = []
+    r = coverage.coverage_study(
+        funnel_vessel(t_last=4.0), sweep=[0.5e-3, 1e-3, 2e-3, 4e-3], truths=[1.4e-3, 2.8e-3],
+        seeds=[1, 2], discrepancy_S=2e-3, diffusivity=1e-8, initial_fines=0.2, noise=0.01,
+        sample_fraction=0.1, coarsen=2, twin_coarsen=1, output_every=0.1,
+        posterior={"grid_points": 201}, progress=Progress(lines.append, every=0.1))
+    s, rows = r["summary"], r["rows"]
+    assert s["n"] == len(rows) == 4 and s["runs"] == 7
+    assert s["covered"] == sum(row["covered"] for row in rows)
+    assert s["discrepancy_sigma"] > 0 and s["discrepancy_log_S"] >= 0
+    for row in rows:
+        assert 0.5e-3 <= row["lower_m"] < row["median_m"] < row["upper_m"] <= 4e-3
+        assert row["covered"] == (row["lower_m"] <= row["true_percolation_length_m"]
+                                  <= row["upper_m"])
+    assert lines and "100.0 % done" in lines[-1]
