@@ -194,3 +194,14 @@ def test_coverage_study_calibrates_every_twin_and_counts_the_covered():
         assert row["covered"] == (row["lower_m"] <= row["true_percolation_length_m"]
                                   <= row["upper_m"])
     assert lines and "100.0 % done" in lines[-1]
+
+
+def test_posterior_band_of_the_log_linear_family_is_b_times_the_spread_of_log_S():
+    sigma = 0.05
+    ref = family(2e-3)[0] + sigma * np.random.default_rng(4).standard_normal(A.size)
+    post = uncertainty.posterior(SWEEP, family(SWEEP), ref, sigma=sigma, n_grid=2001)
+    m = np.linspace(0.05, 0.95, A.size)
+    b = uncertainty.posterior_band(SWEEP, [(m, x) for x in family(SWEEP)], post, n=4000, seed=2)
+    u, sd = exact(ref, sigma)
+    assert np.allclose(b["median"], A + B * u, atol=0.02 * sd)
+    assert np.allclose(b["width"], 2 * Z90 * sd * np.abs(B), rtol=0.06)

@@ -280,3 +280,16 @@ def widen(post: dict, shift: float) -> dict:
     med, lo, hi = credible_interval(S, p, post["level"])
     return {**post, "density": p.tolist(), "median": med, "lower": lo, "upper": hi,
             "S_max_posterior": float(S[int(np.argmax(p))])}
+
+
+def posterior_band(S, models, post: dict, *, n: int = 400, seed: int = 0,
+                   level: float = 0.9) -> dict:
+    """The band of the sweep's curves at S drawn from the posterior: the sweep ``models``
+    (``(m, x)`` at ``S``, on the first curve's points inside every curve's range) interpolated
+    in log S (:func:`interpolate_curves`) at ``n`` draws (:func:`sample_members`, ``seed``),
+    and :func:`bands` of those curves. D stays the sweep's: the band is S's alone."""
+    m0 = np.asarray(models[0][0], float)
+    mask, X = curves_at(m0, models)
+    draws = sample_members(post, diffusivity_factor=1.0, n=n, seed=seed)
+    Xs = interpolate_curves(S, X, [d["S"] for d in draws])
+    return {**bands([(m0[mask], x) for x in Xs], level=level), "members": n}

@@ -430,7 +430,10 @@ def _curve_inputs(fig):
                 "reference": hopper_reference(CAL_SCENE),
                 "spec": {"title": f"{CAL_SCENE}, x_f = {HSEG['calibration_fines']:g}: S sweep",
                          "labels": [f"S = {HOPPER_RUNS[CAL_SCENE][r]['S'] * 1e3:g} mm"
-                                    for r in labels], "panels": [len(labels)]}}
+                                    for r in labels], "panels": [len(labels)],
+                         "percolation_lengths": [HOPPER_RUNS[CAL_SCENE][r]["S"] for r in labels],
+                         "posterior_band": {"draws": 400, "seed": ENS["seed"],
+                                            "level": ENS["level"]}}}
     if fig == "11":
         pred = config["scenes"][PRED_SCENE]
         c0 = PREDICTIONS[PRED_SCENE][0]

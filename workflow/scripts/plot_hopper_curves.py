@@ -2,7 +2,7 @@
 
 import json
 
-from granseg import config, hopper_ads
+from granseg import config, hopper_ads, uncertainty
 from granseg.plotting import hopper, save_figure
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
@@ -19,6 +19,19 @@ if sm.input.reference:
     rm, rx, rh = hopper_ads.read_curve_csv(sm.input.reference[0])
     ref, kind = (rm, rx), hopper_ads.reference_kind(rh)
 bands = None
+if spec.get("posterior_band"):  # Fig. 8: the sweep at S drawn from the posterior (no new runs)
+    e, post = spec["posterior_band"], cal["posterior"]
+    sweep = [(m, x) for _, m, x in curves]
+    band = uncertainty.posterior_band(spec["percolation_lengths"], sweep, post, n=e["draws"],
+                                      seed=e["seed"], level=e["level"])
+    mid = uncertainty.interpolate_curves(spec["percolation_lengths"],
+                                         uncertainty.curves_at(band["m"], sweep)[1],
+                                         post["median"])[0]
+    curves.append((f"sweep interpolated at the posterior median S = {post['median'] * 1e3:.3g} mm",
+                   band["m"], mid))
+    bands = [None] * (len(curves) - 1) + [{
+        **band, "level": e["level"],
+        "label": f"S posterior alone ({e['draws']} draws, sweep interpolated in log S)"}]
 if sm.input.bands:  # ensemble bands of the curves that have one
     allb = json.loads(open(list(sm.input.bands)[0]).read())
     bands = []
