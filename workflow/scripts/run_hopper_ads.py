@@ -54,11 +54,11 @@ header = {
     "source": f"granseg model run (granseg.hopper_ads), git {metadata.git_revision()}",
     "kind": "model", "percolation_length_m": run["S"], "diffusivity_m2_per_s": D,
     "initial_fines": run["c0"], "geometry": run["geometry"], "refine": p["refine"],
-    "coarsen": p.get("coarsen", 1), "diffusivity_factor": d_factor,
     "sample_fraction": p["sample_fraction"],
     "fines_relative_change": ds.attrs["fines_relative_change"],
     "redistributed_fines_rel": ds.attrs.get("redistributed_fines_rel", 0.0),
     **({"diffusivity_source": how} if d["model"] == "shear_field" else {}),
+    **({"coarsen": p["coarsen"], "diffusivity_factor": d_factor} if "coarsen" in p else {}),
 }
 hopper_ads.write_curve_csv(sm.output.samples, s["m_mid"], s["fines_ratio"], header)
 log.info("fines balance %.3g, %d samples", ds.attrs["fines_relative_change"], s["m_mid"].size)
