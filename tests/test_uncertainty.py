@@ -169,7 +169,7 @@ def test_fig09_shades_the_credible_interval_and_fig11_the_band():
     b = {**uncertainty.bands([(m, m * 0 + k) for k in range(5)]), "level": 0.9, "label": "b"}
     fig = hopper.curves([("run", m, m * 0 + 2.0)], title="t", bands=[b])
     labels = fig.axes[0].get_legend_handles_labels()[1]
-    assert "b: 90 % band" in labels and "b: band median" in labels
+    assert "b: 90 % band" in labels and "band median" in labels
 
 
 def test_coverage_study_calibrates_every_twin_and_counts_the_covered():

@@ -38,8 +38,8 @@ if sm.input.bands:  # ensemble bands of the curves that have one
     for key in spec.get("bands") or [None] * len(curves):
         b = allb.get(key) if key else None
         if b is not None:
-            b = {**b, "label": f"ensemble of {b['members']} on a {b['coarsen']}x coarser grid "
-                               f"(its central curve off by {b['grid_effect']:.2g})"}
+            b = {**b, "label": f"{b['members']} members, {b['coarsen']}x coarser grid "
+                               f"(central curve off by {b['grid_effect']:.2g})"}
         bands.append(b)
 title = f"{spec['title']} (calibrated S = {cal['S_opt'] * 1e3:g} mm)"
 fig = hopper.curves(curves, ref, title=title, reference_label=kind, bands=bands)

@@ -72,8 +72,8 @@ def calibration(result: dict):
 def band(ax, b: dict, *, label: str, color: str = "C0") -> None:
     """Shade an ensemble band (:func:`granseg.uncertainty.bands`) with its median on ``ax``."""
     ax.fill_between(b["m"], b["lower"], b["upper"], color=color, alpha=0.25, lw=0,
-                    label=f"{label}: {100 * b['level']:g} % band")
-    ax.plot(b["m"], b["median"], "--", color=color, lw=1.0, label=f"{label}: band median")
+                    label=textwrap.fill(f"{label}: {100 * b['level']:g} % band", 45))
+    ax.plot(b["m"], b["median"], "--", color=color, lw=1.0, label="band median")
 
 
 def snapshot_times(ds: xr.Dataset, fractions) -> list[float]:
