@@ -47,6 +47,13 @@ JSON_FIELDS = {
     "calibration.json": (
         ("S_opt", "calibrated percolation length S", "m"),
         ("error_opt", "calibration misfit at S", "1"),
+        ("posterior.median", "posterior median of S", "m"),
+        ("posterior.lower", "posterior credible interval of S: lower end", "m"),
+        ("posterior.upper", "posterior credible interval of S: upper end", "m"),
+    ),
+    "calibration_coverage.json": (
+        ("fraction", "coverage of the S credible interval over synthetic twins", "1"),
+        ("n", "coverage study: synthetic twins", "1"),
     ),
     "fig10_measures.json": tuple(
         (prefix + key, f"Fig. 10{label} {what}", unit)

@@ -97,6 +97,8 @@ def headline_inputs():
     out.update(f"{RESULTS}/{s}/flow/beverloo.json" for s in beverloo_scenes())
     if RESULTS + "/tables/calibration.csv" in targets:
         out.add(f"{RESULTS}/{CAL_SCENE}/calibration/calibration.json")
+    if RESULTS + "/tables/calibration_coverage.csv" in targets:
+        out.add(RESULTS + "/tables/calibration_coverage.json")
     if RESULTS + "/figures/fig10.png" in targets:
         out.add(RESULTS + "/figures/fig10_measures.json")
     return sorted(out)
