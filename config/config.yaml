@@ -145,6 +145,19 @@ scenes:
       # ADS grid study on the baseline case (paper Sec. 4.1: 250,000 vs 1,000,000 nodes gave a
       # 3.56 % mean difference of the centre-line profile). Each entry scales nx and ny above.
       grid_factors: [0.25, 0.5, 1.0]  # 1
+    ensemble:
+      # Band of the Fig. 6 profile (granseg.drum_ensemble): steady ADS runs, one job each, with
+      # D and S drawn from priors. The drum has no calibration of its own (D and S are Schlick
+      # et al.'s DEM values, no uncertainty stated), so both are log-uniform within a factor.
+      members: 8                 # 1, member runs
+      seed: 2718                 # seed of the members' (D, S) draws
+      grid_factor: 0.5           # 1, member ADS grid = ads.nx, ads.ny times this (cost); the
+                                 #   baseline on that grid measures the grid's effect
+      diffusivity_factor: 2.0    # 1, D log-uniform in [D/f, D f]: the shear-rate correlation's
+                                 #   coefficient spans 0.04-0.11 [literature, factor assumed]
+      percolation_factor: 2.0    # 1, S log-uniform in [S/f, S f]: the span of the Fig. 7 sweep
+                                 #   [assumed]
+      level: 0.9                 # 1, band level (pointwise equal-tailed quantiles)
     reference:
       # Steady centre-line c_s from DEM (Schlick et al. 2015, paper Fig. 6). Not available to the
       # project: leave null. A CSV with a provenance header (# source: ...) and columns

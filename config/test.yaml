@@ -30,6 +30,8 @@ scenes:
       percolation_length: [0.29e-3, 0.58e-3]  # m
     convergence:
       grid_factors: [0.5, 1.0]   # 1
+    ensemble:
+      members: 2                 # 1, a two-member Fig. 6 band
   hopper55:
     flow:
       fem:

@@ -7,6 +7,7 @@ import re
 from pathlib import Path
 
 from granseg import config as gconfig
+from granseg import drum_ensemble as gens
 from granseg import provenance
 from granseg import scenes as gscenes
 
@@ -23,6 +24,9 @@ DRUM = config["scenes"][DRUM_SCENE]
 SCENE_RUNS = {s: gscenes.runs_of_drum(config, s, studies=s == DRUM_SCENE)
               for s, v in config["scenes"].items() if v["kind"] == "drum"}
 DRUM_RUNS = SCENE_RUNS[DRUM_SCENE]
+# the Fig. 6 ensemble's members (granseg.drum_ensemble) and its baseline on the members' grid
+for _label, _run in gens.member_runs(DRUM).items():
+    DRUM_RUNS.setdefault(_label, {**_run, "roles": []})["roles"] += _run["roles"]
 DRUM_RUN_LABELS = sorted({r for runs in SCENE_RUNS.values() for r in runs})
 BASELINE = gconfig.runs_with_role(DRUM_RUNS, "baseline")[0]
 SWEEP_D = gconfig.runs_with_role(DRUM_RUNS, "sweep_D")
@@ -30,6 +34,10 @@ SWEEP_S = gconfig.runs_with_role(DRUM_RUNS, "sweep_S")
 GRID_RUNS = gconfig.runs_with_role(DRUM_RUNS, "grid")
 GRID_FACTORS = [DRUM_RUNS[r]["grid_factor"] for r in GRID_RUNS]
 SNAPSHOT_RUN = gconfig.runs_with_role(DRUM_RUNS, "snapshots")[0]
+ENSEMBLE_RUNS = gconfig.runs_with_role(DRUM_RUNS, "ensemble")
+ENSEMBLE_CENTRAL = gconfig.runs_with_role(DRUM_RUNS, "ensemble_central")
+# the runs of the drum run table (the ensemble's members are tabulated on their own)
+TABLE_RUNS = [r for r, v in DRUM_RUNS.items() if set(v["roles"]) - {"ensemble", "ensemble_central"}]
 # every scaled ADS grid some drum run reads a flow field on (grid study, Fig. 5 run)
 SCALED_GRIDS = sorted({gconfig.grid_label(r["grid_factor"]) for r in DRUM_RUNS.values()
                        if r["grid_factor"] != 1.0})
@@ -113,6 +121,7 @@ def all_targets():
         + figure("verification_ads")
         + [RESULTS + "/verification/ads.csv", RESULTS + "/tables/ads_grid_study.csv"]
         + [RESULTS + "/tables/drum_runs.csv"]
+        + ([RESULTS + "/tables/drum_ensemble_band.csv"] if ENSEMBLE_RUNS else [])
         + fem_targets()
         + studies_targets()
         + hopper_targets()

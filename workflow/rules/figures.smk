@@ -32,6 +32,7 @@ rule plot_figure_06:
     input:
         concentration=concentration([BASELINE]),
         reference=reference_file(DRUM["reference"].get("dem_centreline")),
+        band=[RESULTS + "/tables/drum_ensemble_band.json"] if ENSEMBLE_RUNS else [],
     output:
         png=report(RESULTS + "/figures/fig06.png", caption="../report/fig06.rst", category="Drum"),
         pdf=RESULTS + "/figures/fig06.pdf",

@@ -52,12 +52,12 @@ rule tabulate_drum_runs:
     message:
         "Summary table of the drum runs"
     input:
-        concentration=concentration(DRUM_RUNS),
+        concentration=concentration(TABLE_RUNS),
     output:
         table=report(RESULTS + "/tables/drum_runs.csv", caption="../report/drum_runs.rst", category="Drum"),
         record=RESULTS + "/tables/drum_runs.yaml",
     params:
-        runs={r: {k: v for k, v in DRUM_RUNS[r].items() if k != "roles"} for r in DRUM_RUNS},
+        runs={r: {k: v for k, v in DRUM_RUNS[r].items() if k != "roles"} for r in TABLE_RUNS},
         radius=DRUM["geometry"]["radius"],
         code=script_code("tabulate_drum_runs.py"),
     log:
@@ -68,3 +68,33 @@ rule tabulate_drum_runs:
         runtime=5,
     script:
         "../scripts/tabulate_drum_runs.py"
+
+
+rule tabulate_drum_ensemble:
+    message:
+        "Band of the drum's centre-line profile over its ensemble (Fig. 6)"
+    input:
+        members=concentration(ENSEMBLE_RUNS),
+        central=concentration(ENSEMBLE_CENTRAL),
+        baseline=concentration([BASELINE]),
+    output:
+        table=report(RESULTS + "/tables/drum_ensemble_band.csv",
+                     caption="../report/drum_ensemble_band.rst", category="Drum"),
+        band=RESULTS + "/tables/drum_ensemble_band.json",
+        record=RESULTS + "/tables/drum_ensemble_band.yaml",
+    params:
+        members={r: {k: DRUM_RUNS[r][k] for k in ("diffusivity", "percolation_length")}
+                 for r in ENSEMBLE_RUNS},
+        ensemble=DRUM.get("ensemble", {}),
+        radius=DRUM["geometry"]["radius"],
+        code=script_code("tabulate_drum_ensemble.py"),
+    log:
+        f"{RESULTS}/{DRUM_SCENE}/logs/tabulate_drum_ensemble.log",
+    benchmark:
+        f"{RESULTS}/{DRUM_SCENE}/benchmarks/tabulate_drum_ensemble.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/tabulate_drum_ensemble.py"

@@ -675,6 +675,24 @@ $defs:
             minItems: 1
             items: {$ref: "#/$defs/nonnegative"}
             description: Percolation lengths S of Fig. 7b, m.
+      ensemble:
+        type: object
+        description: >-
+          Fig. 6 band of the paper drum (granseg.drum_ensemble): steady ADS members with D and
+          S log-uniform within a factor of their configured values.
+        additionalProperties: false
+        required: [members, seed, grid_factor, diffusivity_factor, percolation_factor, level]
+        properties:
+          members: {type: integer, minimum: 1, description: "Member runs, one job each."}
+          seed: {type: integer, minimum: 0, description: "Seed of the members' (D, S) draws."}
+          grid_factor:
+            type: number
+            exclusiveMinimum: 0
+            maximum: 8
+            description: Factor on ads.nx and ads.ny of the member runs, 1.
+          diffusivity_factor: {type: number, minimum: 1, description: "D prior: log-uniform in [D/f, D f], 1."}
+          percolation_factor: {type: number, minimum: 1, description: "S prior: log-uniform in [S/f, S f], 1."}
+          level: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, description: "Band level, 1."}
       convergence:
         type: object
         description: ADS grid-dependence study of the baseline case.

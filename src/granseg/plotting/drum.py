@@ -72,7 +72,7 @@ def figure_05(ds, times, radius: float):
     return fig
 
 
-def figure_06(ds, radius: float, reference=None):
+def figure_06(ds, radius: float, reference=None, band=None):
     """Steady c_s along the drum centre line vs delta/R0 (paper Fig. 6).
 
     Parameters
@@ -84,6 +84,9 @@ def figure_06(ds, radius: float, reference=None):
     reference : tuple, optional
         ``(delta_over_R0, c_small, source)`` of reference data (e.g. DEM) to overlay; when None
         the figure states that the DEM reference is not available.
+    band : dict, optional
+        The ensemble band (``drum_ensemble_band.json``: ``m`` depths, ``median``, ``lower``,
+        ``upper``, ``level``, ``members``, ``grid_factor``, ``grid_effect_mean_abs``), shaded.
 
     Returns
     -------
@@ -93,6 +96,12 @@ def figure_06(ds, radius: float, reference=None):
     z, c, t = centre_line(ds, radius)
     implicit = ds.attrs.get("steady_solver") == "implicit"
     label = "ADS, steady (implicit solve)" if implicit else f"ADS (t = {t:g} s)"
+    if band is not None:
+        ax.fill_betweenx(band["m"], band["lower"], band["upper"], color="C0", alpha=0.2, lw=0,
+                         label=f"{100 * band['level']:g} % band, {band['members']} members "
+                               f"(grid x{band['grid_factor']:g}: grid effect "
+                               f"{band['grid_effect_mean_abs']:.3f})")
+        ax.plot(band["median"], band["m"], "--", color="C0", lw=1, label="ensemble median")
     ax.plot(c, z, "-", color="C0", label=label)
     if reference is not None:
         zr, cr, source = reference
