@@ -115,3 +115,23 @@ def test_calibration_figure_marks_every_solve_and_the_root():
     ax = fig.axes[0]
     assert len(ax.texts) == len(r["evaluations"])  # each solve numbered
     assert "calibrated eta_min" in " ".join(t.get_text() for t in ax.get_legend().get_texts())
+
+
+def test_progress_follows_the_plan_of_solves_and_only_rises():
+    """The usual 3 coarse + 2 fine solves are weighted by element count (fine 4x a 6 mm coarse
+    solve on the 3 mm mesh): each reported step stays small, the fraction rises to 100 %."""
+    from granseg.progress import LINE, Progress
+
+    solve, calls = curve()
+    lines = []
+    s = dc.CalibrationSettings(target=TARGET, initial=(0.08, 0.1), coarse_size=0.006)
+    dc.calibrate_viscosity_floor(drum.DrumParameters(), s, solve=solve,
+                                 progress=Progress(lines.append, every=0.0))
+    fr = [float(m.group("pct")) / 100 for m in map(LINE.search, lines) if m]
+    assert len(fr) == len(calls) and fr == sorted(fr)
+    steps = np.diff([0.0] + fr)
+    levels = [c[0] for c in calls]
+    if levels == [0.006] * 3 + [0.003] * 2:  # the planned sequence: weights 1/4 and 1
+        np.testing.assert_allclose(steps, [0.25 / 2.75] * 3 + [1 / 2.75] * 2, atol=1e-3)
+    assert fr[-1] == pytest.approx(1.0, abs=1e-3)  # its last fine solve is the planned last
+    assert max(steps) < 0.5

@@ -122,12 +122,28 @@ def calibrate_viscosity_floor(params: drum.DrumParameters, settings: Calibration
             return drum.summary(drum.solve_drum(p, progress=progress))["delta0_m"]
 
     coarse_on = s.coarse_size is not None and s.coarse_size > params.size_surface
-    budget = (s.max_coarse if coarse_on else 0) + s.max_fine
+    # progress plan: the usual sequence (two coarse starts and a secant step, then a step of the
+    # coarse slope and one secant step on the run mesh; two starts without the coarse stage),
+    # each solve weighted by its element count, ~ 1 / h^2; a solve beyond the plan takes half
+    # of what is left, so the fraction only rises
+    w_coarse = (params.size_surface / s.coarse_size) ** 2 if coarse_on else 0.0
+    plan = {"coarse": [w_coarse] * (3 if coarse_on else 0), "fine": [1.0, 1.0]}
     rows = []
+    done = [0.0]  # fraction reached
+
+    def span(level):
+        if level == "fine":
+            plan["coarse"].clear()  # the coarse stage is over: its unused solves leave the plan
+        planned = bool(plan[level])
+        w = plan[level].pop(0) if planned else (w_coarse if level == "coarse" else 1.0)
+        rest = sum(plan["coarse"]) + sum(plan["fine"])
+        lo = done[0]
+        done[0] = lo + (1.0 - lo) * (0.5 if not planned and rest == 0 else w / (w + rest))
+        return lo, done[0]
 
     def evaluate(level, p):
         k = len(rows)
-        part = None if progress is None else progress.part(k, budget)
+        part = None if progress is None else progress.span(*span(level))
         t0 = time.perf_counter()
         try:
             d0, status = float(solve(p, progress=part)), "ok"
