@@ -56,7 +56,8 @@ def write_config(workdir, name, override):
 def test_dry_run_of_test_config_plans_the_whole_dag(workdir):
     jobs = planned(workdir, "--configfile", "config/test.yaml")
     # the drum flow comes from the FEM (mesh, solve, export on the main and the scaled grid);
-    # five ADS runs: baseline, one sweep value each, the half grid, the time-stepped Fig. 5 run
+    # five ADS runs: baseline, one sweep value each, the half grid, the time-stepped Fig. 5 run;
+    # two more: the Fig. 6 ensemble's members (its central run is the half-grid run)
     fem = {"generate_mesh": 1, "solve_flow": 1, "export_fields": 1, "export_fields_on_grid": 1,
            "tabulate_fem_mesh_study": 1, "plot_table_01": 1, "plot_flow_summary": 1,
            "plot_figure_04": 1, "tabulate_table_01": 1,
@@ -67,7 +68,8 @@ def test_dry_run_of_test_config_plans_the_whole_dag(workdir):
            "check_elastic_constants": 1, "plot_elastic_check": 1}
     assert {k: v for k, v in jobs.items() if k in fem} == fem
     assert "generate_flow_field" not in jobs and "generate_flow_field_on_grid" not in jobs
-    ads = {"solve_segregation": 5, "compare_ads_grids": 1, "tabulate_drum_runs": 1,
+    ads = {"solve_segregation": 7, "tabulate_drum_ensemble": 1, "compare_ads_grids": 1,
+           "tabulate_drum_runs": 1,
            "plot_figure_05": 1, "plot_figure_06": 1, "plot_figure_07": 1, "all": 1}
     assert {k: v for k, v in jobs.items() if k in ads} == ads
 
@@ -113,6 +115,7 @@ def test_missing_reference_file_stops_the_workflow(workdir):
 
 MICRO = {
     "scenes": {"drum": {
+        "ensemble": None,  # Fig. 6 without its band: these tests follow the baseline run
         "flow": {"source": "lens"},
         "ads": {"nx": 16, "ny": 16, "t_end": 0.5},
         "figures": {"snapshot_times": [0.0, 0.5]},
@@ -181,6 +184,7 @@ def test_editing_S_sweep_reruns_only_segregation_and_figures(workdir):
 
 FEM_MICRO = {
     "scenes": {"drum": {
+        "ensemble": None,
         "flow": {"fem": {"size_surface": 0.012, "warm_start_size": None,
                          "mesh_levels": [0.014, 0.012]}},
         "ads": {"nx": 16, "ny": 16, "t_end": 0.5},

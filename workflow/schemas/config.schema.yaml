@@ -676,10 +676,10 @@ $defs:
             items: {$ref: "#/$defs/nonnegative"}
             description: Percolation lengths S of Fig. 7b, m.
       ensemble:
-        type: object
+        type: ["object", "null"]
         description: >-
           Fig. 6 band of the paper drum (granseg.drum_ensemble): steady ADS members with D and
-          S log-uniform within a factor of their configured values.
+          S log-uniform within a factor of their configured values; null = no band.
         additionalProperties: false
         required: [members, seed, grid_factor, diffusivity_factor, percolation_factor, level]
         properties:
