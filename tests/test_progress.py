@@ -47,6 +47,24 @@ def test_throttled_by_fraction_and_by_time():
     assert len(out) == 10
 
 
+def test_a_jump_first_releases_the_line_held_back():
+    """Steps of the printed fraction stay within 1.5 x ``every`` or the jump itself: before a
+    line that jumps, the last line the throttle held back goes out (with its own time)."""
+    lines, clock = [], iter(range(100)).__next__
+    p = Progress(lines.append, every=0.05, interval=1e9, clock=lambda: float(clock()))
+    for f in (0.0, 0.02, 0.04, 0.06, 0.08, 0.10, 0.19):  # smooth, then a jump of 0.09
+        p(f)
+    done = [float(ln.split(" % done")[0].split()[-1]) for ln in lines]
+    # 0.06 is due and no jump (nothing released); 0.19 jumps 0.13 over 0.06, so the held-back
+    # 0.10 goes out first
+    assert done == [0.0, 6.0, 10.0, 19.0]
+    lines.clear()
+    p(0.22)  # held back
+    p(0.40)  # a jump of 0.18 over the last printed 0.19: 0.22 goes out first
+    done = [float(ln.split(" % done")[0].split()[-1]) for ln in lines]
+    assert done == [22.0, 40.0]
+
+
 def test_fraction_never_goes_back_and_done_always_reports():
     out = []
     p = Progress(out.append, every=0.0)

@@ -64,7 +64,8 @@ class Progress:
     emit : callable
         ``emit(str)`` receives each line (e.g. a logger's ``info``; default: standard error).
     every : float
-        Emit when the fraction has advanced by at least this much since the last line.
+        Emit when the fraction has advanced by at least this much since the last line. Before a
+        line that advances it by more than 1.5 times this, the last line held back goes out.
     interval : float
         Emit when this many seconds (wall time) have passed since the last line.
     label : str
@@ -79,6 +80,7 @@ class Progress:
         self.last_fraction = -math.inf
         self.fraction = 0.0
         self._root, self._span, self._label = self, (0.0, 1.0), label
+        self._pending = None  # (fraction, time, detail) of the last line held back
 
     def __call__(self, fraction: float, detail: str = "", force: bool = False) -> None:
         a, b = self._span
@@ -90,9 +92,18 @@ class Progress:
         self.fraction = max(self.fraction, fraction)
         due = (self.fraction - self.last_fraction >= self.every - 1e-9
                or now - self.last_time >= self.interval)
-        if due or force:
-            self.last_fraction, self.last_time = self.fraction, now
-            self.emit(format_line(self.fraction, now - self.start, detail))
+        if not (due or force):
+            self._pending = (self.fraction, now, detail)  # held back by the throttle
+            return
+        held = self._pending
+        if (held is not None and held[0] > self.last_fraction
+                and self.fraction - self.last_fraction > 1.5 * self.every):
+            # a jump: the line held back before it goes out first, so the printed steps are
+            # no larger than the throttle's or the jump itself
+            self.emit(format_line(held[0], held[1] - self.start, held[2]))
+        self._pending = None
+        self.last_fraction, self.last_time = self.fraction, now
+        self.emit(format_line(self.fraction, now - self.start, detail))
 
     def span(self, a: float, b: float, label: str = "") -> Progress:
         """A reporter for the fraction ``a..b`` of this one's work (its fractions map there)."""
