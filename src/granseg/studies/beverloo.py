@@ -34,7 +34,9 @@ def beverloo_study(cfg: HopperConfig, diameters=(0.020, 0.025, 0.030), *, k: flo
     orifice Froude number of each run (:func:`granseg.discharge.orifice_froude`) beside the
     correlations of :func:`granseg.discharge.correlations` (Beverloo with and without k d,
     Rose & Tanaka, Brown & Richards, and Johanson where the run is in mass flow).
-    ``progress`` (a :class:`granseg.progress.Progress`) hears each run as its part of the study.
+    ``progress`` (a :class:`granseg.progress.Progress`) hears each run as its part of the study,
+    the settling and opening solves as 60 % of a run (their measured share in the full run: the
+    run discharges a few stages only).
     """
     rates, walls, spread, stages, reasons, modes = [], [], [], [], [], []
     for i, D0 in enumerate(diameters):
@@ -43,7 +45,7 @@ def beverloo_study(cfg: HopperConfig, diameters=(0.020, 0.025, 0.030), *, k: flo
         part = None if progress is None else progress.part(
             i, len(diameters), f"outlet {i + 1} of {len(diameters)}, D0 = {D0 * 1e3:.1f} mm")
         r = run_discharge(c, keep_snapshots=False, log=log, stop_on_failure=True,
-                          progress=part, opening_share=0.5)
+                          progress=part, opening_share=0.6)
         if len(r.rates) < 2:
             raise ConvergenceError(f"Beverloo study, outlet_diameter={D0!r}: only the opening "
                                    f"converged ({r.end_reason})")

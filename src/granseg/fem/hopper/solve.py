@@ -109,7 +109,7 @@ def run_discharge(cfg: HopperConfig, *, keep_snapshots: bool = True, log=None,
         towards ``stop_mass_fraction``.
     opening_share : float
         Share of the work spent settling and opening the outlet: small for a full discharge
-        of hundreds of stages, about half for a short run (the Beverloo study).
+        of hundreds of stages, most of a short run (the Beverloo study).
 
     Returns
     -------
