@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 import granseg.ads as ads
+import granseg.ads.solver as _ads_solver
 from granseg import io, metadata
 from granseg.ads.stepping import march
 from granseg.errors import ParameterError, StabilityError
@@ -211,9 +212,15 @@ def test_implicit_steady_solver_reports_its_residual_way(drum):
     assert len(fr) > 3 and fr[0] == 0.0 and fr[-1] == 100.0
     assert all(b >= a for a, b in zip(fr[:-1], fr[1:], strict=True))  # best residual only falls
     assert rates[-1] <= 1e-5 < rates[0]
-    mid = len(fr) // 2  # the fraction is the log-reduction share of the best residual so far
-    expect = 100 * np.log(rates[0] / min(rates[: mid + 1])) / np.log(rates[0] / 1e-5)
-    assert fr[mid] == pytest.approx(expect, abs=0.06)
+    # the fraction is the log-reduction share of the best residual so far, advanced by at most
+    # STEADY_STEP per iteration (the first iteration's steep drop would otherwise jump ahead)
+    cap = 100 * _ads_solver._Progress.STEADY_STEP  # fractions are printed to 1 decimal
+    assert max(b - a for a, b in zip(fr[:-1], fr[1:], strict=True)) <= cap + 0.1
+    logshare = [100 * np.log(rates[0] / min(rates[: k + 1])) / np.log(rates[0] / 1e-5)
+                for k in range(len(fr))]
+    assert any(s > cap for s in logshare[:3])  # this case does take the cap
+    mid = len(fr) // 2  # past the early cap, the estimate has caught up with the log share
+    assert fr[mid] == pytest.approx(logshare[mid], abs=0.06)
 
 
 def test_implicit_steady_solver_refuses_what_it_cannot_do(drum):

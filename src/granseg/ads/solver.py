@@ -331,18 +331,27 @@ class _Progress:
         eta = el * (self.t_end - t) / t if t > 0 else float("inf")
         self.fn({"t": t, "t_end": self.t_end, "steps": steps, "elapsed_s": el, "eta_s": eta})
 
+    #: the most an implicit steady iteration is credited with: the drum's solves take 15-48
+    #: iterations, and the first one's drop from the uniform start (10-16 % of the log range) says
+    #: little about the plateau that follows
+    STEADY_STEP = 1.0 / 12.0
+
     def steady(self, iteration, rate, tol):
         """An iteration of the implicit steady solve. Its iteration count is not known in
-        advance; the fraction done is the share of the residual's reduction achieved on a log
-        scale, ``log(r0 / r_min) / log(r0 / tol)`` (``r0`` the first residual, ``r_min`` the
-        smallest so far), an estimate: the residual can stall before it falls again."""
+        advance; the estimate of the fraction done is the share of the residual's reduction
+        achieved on a log scale, ``log(r0 / r_min) / log(r0 / tol)`` (``r0`` the first residual,
+        ``r_min`` the smallest so far), advanced by at most :attr:`STEADY_STEP` per iteration and
+        1 once the solve has converged."""
         if iteration == 0:
             self._r0 = self._rmin = rate
+            self._f = 0.0
         self._rmin = min(self._rmin, rate)
         if isinstance(self.fn, Progress):
             span = math.log(self._r0 / tol) if self._r0 > tol > 0 else 0.0
             f = math.log(self._r0 / self._rmin) / span if span > 0 else 1.0
-            self.fn(min(max(f, 0.0), 1.0),
+            f = 1.0 if rate <= tol else min(max(f, self._f), self._f + self.STEADY_STEP, 1.0)
+            self._f = f
+            self.fn(f,
                     f"implicit steady iteration {iteration}, max|dc/dt| = {rate:.3g} of "
                     f"{tol:.3g} 1/s", force=True)
         elif self.fn is not None:
