@@ -95,3 +95,13 @@ def initial_fines(fill: dict | None, material_fraction, x, *, mean: float,
         return heap_fill(material_fraction, x, mean=mean, amplitude=float(fill["amplitude"]),
                          geometry=geometry)
     raise ParameterError(f"fill model must be one of {FILLS}, got {model!r}")
+
+
+def describe(fill: dict | None) -> str:
+    """A fill description for tables and file attributes: ``well-mixed`` or ``heap (a = 0.5)``."""
+    model = "well_mixed" if fill is None else fill.get("model", "well_mixed")
+    if model == "well_mixed":
+        return "well-mixed"
+    if model == "heap":
+        return f"heap (a = {float(fill['amplitude']):g})"
+    raise ParameterError(f"fill model must be one of {FILLS}, got {model!r}")

@@ -271,24 +271,38 @@ def shear_diffusivity_field(flow, *, coefficient: float, diameter: float,
 
 def run_discharge(flow, *, diffusivity, percolation_length: float, initial_fines: float,
                   geometry: str = "axisymmetric", output_every: float = 0.05,
-                  scheme: str | None = None, progress=None) -> xr.Dataset:
+                  scheme: str | None = None, shear: str = "dvx_dy", fill: dict | None = None,
+                  progress=None) -> xr.Dataset:
     """ADS run over the whole transient hopper field (t = 0 to its last sample).
 
     ``diffusivity`` is a number or a cell field on the flow's grid and time axis (m^2/s; e.g.
-    :func:`shear_diffusivity_field`), passed to :func:`granseg.ads.solve`.
+    :func:`shear_diffusivity_field`), passed to :func:`granseg.ads.solve` with ``shear``
+    (``dvx_dy``, the paper's ``|dv_x/dy|``, or ``magnitude``, ``sqrt(2 D:D)``).
+
+    ``initial_fines`` is the load's fines fraction; ``fill`` how it is laid out
+    (:func:`granseg.filling.initial_fines`: ``None`` or ``{"model": "well_mixed"}``, or
+    ``{"model": "heap", "amplitude": a}``, the heap-filled load on the flow's first material
+    field under ``geometry``'s balance, which holds the same fines).
 
     Returns the :func:`granseg.ads.solve` dataset (``concentration_small``,
-    ``discharged_mass_fraction``, ``discharged_fines_fraction``) with ``geometry`` recorded.
+    ``discharged_mass_fraction``, ``discharged_fines_fraction``) with ``geometry`` recorded,
+    ``initial_fines`` the load's fraction and ``initial_fill`` the fill.
     """
+    from . import filling
+
     ds = section_flow(flow, geometry)
     if "time" not in ds.dims or ds.sizes["time"] < 2:
         raise ContractError("hopper discharge needs a transient flow field (>= 2 time samples)")
     t_end = float(ds.time.values[-1])
     kw = {} if scheme is None else {"scheme": scheme}
+    c0 = filling.initial_fines(fill, ds.material_fraction.isel(time=0).values, ds.x.values,
+                               mean=initial_fines, geometry=geometry)
     out = ads.solve(ds, diffusivity=diffusivity, percolation_length=percolation_length,
-                    initial_fines=initial_fines, t_end=t_end, output_every=output_every,
+                    initial_fines=c0, t_end=t_end, output_every=output_every, shear=shear,
                     progress=progress, **kw)
     out.attrs["hopper_geometry_treatment"] = geometry
+    out.attrs["initial_fines"] = float(initial_fines)
+    out.attrs["initial_fill"] = filling.describe(fill)
     return out
 
 
