@@ -327,15 +327,39 @@ hopper_segregation:
   output_every: 0.05             # s, ADS output interval (sets the resolution of M(t), Q(t))
   scheme: null                   # ADS scheme; null = the solver's default (MUSCL, SSPRK)
   geometry: axisymmetric         # axisymmetric (r-weighted balance) | planar (paper's 2-D section)
-  order_variants:                # which excess leaves first per numerical variant, at the
-                                 #   calibrated S (rule run_hopper_order_variant; table
-                                 #   results/tables/hopper_order_variants.csv). The paper's own
+  order_variants:                # which excess leaves first per variant, at the calibrated S
+                                 #   (rule run_hopper_order_variant; table
+                                 #   results/tables/hopper_order_variants.csv, figure
+                                 #   results/figures/hopper_order_variants.png). Per variant:
+                                 #   scheme (null = scheme above), geometry (balance), and
+                                 #   optionally fill (well_mixed, the paper | heap), shear
+                                 #   (dvx_dy, the paper's |dv_x/dy| | magnitude, sqrt(2 D:D)),
+                                 #   diffusivity (config, the scene's D | shear_field,
+                                 #   A gamma(x, t) d^2 with diffusivity.coefficient below),
+                                 #   scenes (default: every paper hopper). The paper's own
                                  #   scheme (liu-lax-wendroff) has no outlet and a fixed domain,
                                  #   so it cannot run a discharge; the schemes here bracket the
                                  #   numerical diffusion instead
     default-axi: {scheme: null, geometry: axisymmetric}      # the pipeline's runs
     default-planar: {scheme: null, geometry: planar}         # the paper's 2-D section balance
     upwind-axi: {scheme: upwind, geometry: axisymmetric}     # first order, most diffusive
+    heap-axi: {scheme: null, geometry: axisymmetric, fill: heap}  # heap-filled load, both
+                                 #   hoppers (the figure shows both fills at 15 and 55 deg)
+    invariant-axi: {scheme: null, geometry: axisymmetric, shear: magnitude, scenes: [hopper15]}
+    dfield-axi: {scheme: null, geometry: axisymmetric, diffusivity: shear_field,
+                 scenes: [hopper15]}
+    heap-dfield-axi: {scheme: null, geometry: axisymmetric, fill: heap,
+                      diffusivity: shear_field, scenes: [hopper15]}  # the heap fill with
+                                 #   the flux variant of the largest order gap (coarse mean
+                                 #   closest to before the fines mean) at 15 deg [measured on
+                                 #   the 15 deg flow of a full run]
+  order_reference: default-axi   # the variant that is the paper's model in the order figure
+                                 #   (paper flux, well-mixed fill); must run on every paper hopper
+  heap_fill:                     # heap-filled load of the order variants (granseg.filling):
+                                 #   c0 = x_f (1 + a phi(r / R(z))), phi = +1 on the axis, zero
+                                 #   mean per layer
+    amplitude: 0.5               # 1, a: fines excess on the axis as a share of x_f (x_f = 0.1:
+                                 #   0.15 on the axis, 0.05 at the wall) [assumed: no filling data]
   flow_diagnosis:                # rule diagnose_hopper_flow (granseg.hopper_flow_diagnosis)
     band_cells: 3                # cells, depth of the surface band below the free surface [assumed]
     fit: [0.15, 0.85]            # 1, radial range of the surface-slope fit, shares of the

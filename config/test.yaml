@@ -95,6 +95,11 @@ hopper_segregation:
     diffusivity_factor: 2.0
     level: 0.9
   snapshot_fractions: [0.0, 0.05, 0.1]
+  order_variants:                # four of the full list: the paper's model and the heap fill on
+                                 #   both hoppers, each flux variant once (15 deg)
+    default-planar: null
+    upwind-axi: null
+    heap-dfield-axi: null
   surface_tracer:
     order_sensitivity:
       percolation_length: [1.0e-3, 2.0e-3]  # m, two runs of the short test flow

@@ -59,6 +59,19 @@ def test_merge_is_snakemakes_merge():
         ("scenes.drum.flow.fem.eta_min", 0.1, ["eta_min"]),  # unknown FEM key
         ("scenes.drum.ads.steady_solver", "newton", ["steady_solver", "newton"]),
         ("scenes.drum.ads.steady_tol", None, ["steady_solver", "steady_tol", "null"]),
+        # issue 13: the hopper order variants' ingredients
+        ("hopper_segregation.order_variants.heap-axi.fill", "pile",
+         ["order_variants.heap-axi.fill", "'pile'"]),
+        ("hopper_segregation.order_variants.invariant-axi.shear", "gradient",
+         ["invariant-axi.shear", "'gradient'"]),
+        ("hopper_segregation.order_variants.dfield-axi.diffusivity", "shear",
+         ["dfield-axi.diffusivity", "'shear'"]),
+        ("hopper_segregation.order_variants.dfield-axi.scenes", ["drum"],
+         ["dfield-axi.scenes", "'drum'", "paper hopper"]),
+        ("hopper_segregation.heap_fill.amplitude", 1.5, ["heap_fill.amplitude", "1.5"]),
+        ("hopper_segregation.order_reference", "paper", ["order_reference", "'paper'"]),
+        ("hopper_segregation.order_reference", "invariant-axi",
+         ["order_reference", "'invariant-axi'", "hopper55"]),
     ],
 )
 def test_bad_values_rejected_with_one_line_naming_them(path, value, words):
@@ -103,3 +116,14 @@ def test_steady_runs_implicit_and_fig5_run_time_stepped():
     assert "snapshots" in runs["D16.1_S0.29"]["roles"]
     assert not any(label.endswith("_transient") for label in runs)
     assert gconfig.scaled_grid({"nx": 48, "ny": 48}, 0.5) == (24, 24)
+
+
+def test_order_variants_accept_every_ingredient_and_a_null_variant_is_left_out():
+    cfg = gconfig.load(TEST)
+    v = cfg["hopper_segregation"]["order_variants"]
+    assert v["default-planar"] is None  # switched off by the test config
+    assert v["heap-axi"]["fill"] == "heap" and v["invariant-axi"]["shear"] == "magnitude"
+    assert v["dfield-axi"]["diffusivity"] == "shear_field"
+    on = [k for k, x in v.items() if x is not None]
+    assert cfg["hopper_segregation"]["order_reference"] in on and len(on) == 4
+    gconfig.validate(with_value("hopper_segregation.order_variants", None))

@@ -72,6 +72,23 @@ def test_dry_run_of_test_config_plans_the_whole_dag(workdir):
            "tabulate_drum_runs": 1,
            "plot_figure_05": 1, "plot_figure_06": 1, "plot_figure_07": 1, "all": 1}
     assert {k: v for k, v in jobs.items() if k in ads} == ads
+    # issue 13: the order variants of the test config, the paper's model and the heap fill on
+    # both hoppers, the two flux variants on the 15 deg one; their table and figure
+    order = {"run_hopper_order_variant": 6, "tabulate_hopper_order_variants": 1,
+             "plot_hopper_order_variants": 1, "diagnose_hopper_flow": 1}
+    assert {k: v for k, v in jobs.items() if k in order} == order
+
+
+def test_order_variant_scenes_and_null_variants_set_the_planned_runs(workdir):
+    one = write_config(workdir, "order.yaml", {"hopper_segregation": {"order_variants": {
+        "heap-axi": None, "invariant-axi": None, "dfield-axi": {"scenes": ["hopper55"]}}}})
+    jobs = planned(workdir, "results-test/tables/hopper_order_variants.csv",
+                   "--configfile", "config/test.yaml", one)
+    assert jobs["run_hopper_order_variant"] == 3  # default-axi x 2, dfield-axi on 55 deg only
+    bad = write_config(workdir, "bad_fill.yaml", {"hopper_segregation": {"order_variants": {
+        "heap-axi": {"fill": "pile"}}}})
+    proc = snakemake(workdir, "-n", "--configfile", "config/test.yaml", bad, check=False)
+    assert proc.returncode != 0 and "'pile' is not one of" in proc.stdout + proc.stderr
 
 
 def output_roots(workdir, *args) -> set[str]:

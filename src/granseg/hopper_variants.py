@@ -10,9 +10,14 @@ the species balance (``fines_relative_change``; conservative schemes hold it to 
 paper's clipping scheme need not). Rows of several runs make
 ``results/tables/hopper_order_variants.csv`` (:func:`write_table`).
 
-Variants so far: the ADS scheme (the default bounded finite-volume scheme against the paper's
-own ``liu-lax-wendroff`` with clipping, eqs. (6)-(20)); each row names the flow, the flux,
-the scheme and the fill, so further variants add rows, not columns.
+Variants: the ADS scheme and balance; the flux's shear measure (the paper's ``|dv_x/dy|`` or
+the invariant ``sqrt(2 D:D)``) and diffusivity (the configured constant or the field
+``A gamma d^2``); the fill (well mixed, the paper, or heap filled,
+:func:`granseg.filling.heap_fill`). Each row names its flow, flux, scheme, balance and fill,
+so further variants add rows, not columns. The table adds per scene the ``M/M_total`` at which
+the free surface's slope first reaches the angle of repose (from the flow diagnosis, one flow
+per scene), the species balance check (:func:`conserved`) and the variant that best matches
+the paper's "large particles are discharged first" (:func:`best_match`).
 """
 
 from __future__ import annotations
@@ -22,11 +27,27 @@ import xarray as xr
 
 from granseg import hopper_ads
 from granseg import io as gio
+from granseg.errors import ParameterError
 
-COLUMNS = ("scene", "variant", "flow", "flux", "scheme", "balance", "fill", "percolation_length_m",
-           "diffusivity_m2_per_s", "initial_fines", "first", "fines_excess", "coarse_excess",
+COLUMNS = ("scene", "variant", "flow", "flux", "scheme", "balance", "fill", "shear",
+           "diffusivity_model", "heap_amplitude", "percolation_length_m", "diffusivity_m2_per_s",
+           "initial_fines", "first", "order_gap", "best_match", "fines_excess", "coarse_excess",
            "fines_excess_mean_m", "coarse_excess_mean_m", "max_abs_deviation_before_half",
-           "samples_cover", "fines_relative_change", "clipped_steps", "wall_time_s")
+           "samples_cover", "m_slope_reaches_repose", "max_surface_slope_deg",
+           "repose_angle_deg", "fines_relative_change", "coarse_relative_change",
+           "species_conserved", "clipped_steps", "wall_time_s")
+#: Largest |relative change| of each species' inventory (vessel + discharged) a run may show.
+CONSERVATION_TOL = 1e-12
+#: Flux ingredients as the table names them.
+SHEAR_NAMES = {"dvx_dy": "|dv_x/dy| (paper eq. 3)", "magnitude": "sqrt(2 D:D) (invariant)"}
+DIFFUSIVITY_NAMES = {"config": "D constant (configured)",
+                     "shear_field": "D = A gamma(x, t) d^2 (field)"}
+
+
+def flux_name(shear: str, diffusivity_model: str) -> str:
+    """The flux column: eq. 5 with its shear measure, along gravity, and its D model."""
+    return (f"eq. 5: S {SHEAR_NAMES[shear]} along gravity; "
+            f"{DIFFUSIVITY_NAMES[diffusivity_model]}")
 
 
 def order_measures(ds: xr.Dataset, sample_fraction: float, min_excess: float = 1e-6) -> dict:
@@ -48,7 +69,65 @@ def order_measures(ds: xr.Dataset, sample_fraction: float, min_excess: float = 1
                                               if early.any() else float("nan")),
             "samples_cover": float(s["m_end"][-1]) if s["m_end"].size else 0.0,
             "fines_relative_change": float(ds.attrs["fines_relative_change"]),
-            "clipped_steps": int(ds.attrs.get("clipped_steps", 0))}
+            "coarse_relative_change": float(ds.attrs["large_relative_change"]),
+            "clipped_steps": int(ds.attrs.get("clipped_steps", 0)),
+            "samples": {k: [float(v) for v in s[k]] for k in ("m_start", "m_end", "fines_ratio")}}
+
+
+def conserved(row: dict, tol: float = CONSERVATION_TOL) -> bool:
+    """Whether both species' inventories (in the vessel plus discharged) changed by at most
+    ``tol`` relative to the start. The solver tracks the fines and the coarse inventory
+    separately (``fines_relative_change``, ``large_relative_change``), so both are checked:
+    the fines balance alone does not bound the coarse one unless the bulk is conserved too."""
+    return all(abs(float(row[k])) <= tol
+               for k in ("fines_relative_change", "coarse_relative_change"))
+
+
+def order_gap(row: dict) -> float:
+    """``fines_excess_mean_m - coarse_excess_mean_m``: positive when the coarse excess leaves
+    first (the paper's description), by how much of the load; NaN without an order."""
+    if row.get("first") == "none":
+        return float("nan")
+    return float(row["fines_excess_mean_m"]) - float(row["coarse_excess_mean_m"])
+
+
+def best_match(rows, reference: str) -> dict:
+    """Per scene, the variant other than ``reference`` that best matches "large particles are
+    discharged first": the largest :func:`order_gap` (coarse excess earliest relative to the
+    fines excess) among the rows with an order; ``{scene: variant}`` (a scene whose only row
+    is the reference, or none of whose other rows has an order, maps to ``None``)."""
+    out = {}
+    for r in rows:
+        out.setdefault(r["scene"], None)
+        g = order_gap(r)
+        if r["variant"] == reference or not np.isfinite(g):
+            continue
+        b = out[r["scene"]]
+        if b is None or g > b[1]:
+            out[r["scene"]] = (r["variant"], g)
+    return {k: (v[0] if v else None) for k, v in out.items()}
+
+
+def table_rows(rows, diagnosis: dict, reference: str, tol: float = CONSERVATION_TOL) -> list:
+    """The variant rows with the columns the table adds: ``order_gap``, ``best_match``, the
+    conservation check and, per scene from the flow diagnosis (``diagnosis[scene]`` of
+    :mod:`granseg.hopper_flow_diagnosis`'s summary), the ``M/M_total`` at which the surface
+    slope first reaches the angle of repose (``never`` when it does not), the largest slope
+    and the angle of repose (deg)."""
+    best = best_match(rows, reference)
+    out = []
+    for r in rows:
+        d = diagnosis.get(r["scene"])
+        if d is None:
+            raise ParameterError(f"flow diagnosis has no scene {r['scene']!r} "
+                                 f"(scenes {sorted(diagnosis)})")
+        m = d["m_slope_reaches_repose"]
+        out.append({**r, "order_gap": order_gap(r), "best_match": best[r["scene"]] == r["variant"],
+                    "species_conserved": conserved(r, tol),
+                    "m_slope_reaches_repose": "never" if m is None else float(m),
+                    "max_surface_slope_deg": float(d["max_surface_slope_deg"]),
+                    "repose_angle_deg": float(d["repose_angle_deg"])})
+    return out
 
 
 def write_table(rows, path):

@@ -62,9 +62,10 @@ def hopper_report_samples(scene):
     return hopper_samples(scene, [hopper_run_label(run["S"], run["c0"], run["geometry"])])[0]
 
 
-def hopper_diffusivity(scene):
-    """Rule params describing D: the configured value, or the shear-rate model's settings."""
-    d = HSEG["diffusivity"]
+def hopper_diffusivity(scene, model=None):
+    """Rule params describing D: the configured value, or the shear-rate model's settings
+    (``model`` overrides hopper_segregation.diffusivity.model)."""
+    d = {**HSEG["diffusivity"], **({"model": model} if model else {})}
     seg = config["scenes"][scene]["segregation"]
     if d["model"] == "config":
         return {"model": "config", "value": seg["diffusivity"]}
@@ -107,8 +108,8 @@ def hopper_targets():
         out += figure("fig10") + figure("fig11")
     if PREDICTIONS.get(CAL_SCENE):
         out += figure("fig12")
-    if HSEG.get("order_variants"):
-        out.append(RESULTS + "/tables/hopper_order_variants.csv")
+    if ORDER_VARIANTS:
+        out += [RESULTS + "/tables/hopper_order_variants.csv"] + figure("hopper_order_variants")
     out += figure("hopper_flow_diagnosis") + [RESULTS + "/tables/hopper_flow_diagnosis.csv"]
     return out
 
@@ -504,10 +505,35 @@ def _sweep_labels():
 
 
 
-# Which excess leaves first per variant (granseg.hopper_variants; issue 13 items 3 and 5): one
-# ADS discharge per paper hopper and configured variant (scheme, balance) at the calibrated S,
-# the scene's configured D and first fines fraction; the table collects the rows.
-ORDER_VARIANTS = HSEG.get("order_variants") or {}
+# Which excess leaves first per variant (granseg.hopper_variants; issue 13 items 2-5): one ADS
+# discharge per paper hopper and configured variant (scheme, balance, shear measure, D model,
+# fill) at the calibrated S and the scene's first fines fraction; the table collects the rows
+# with the flow diagnosis's surface-slope measure per scene, the figure the sample curves.
+# A variant set to null in an override configuration is left out; `scenes` (default: every
+# paper hopper) says which hoppers run it.
+def _order_variants():
+    out = {}
+    for name, v in (HSEG.get("order_variants") or {}).items():
+        if v is None:
+            continue
+        fill = v.get("fill", "well_mixed")
+        out[name] = {"scheme": v["scheme"], "geometry": v["geometry"], "fill": fill,
+                     "heap_amplitude": (HSEG["heap_fill"]["amplitude"] if fill == "heap"
+                                        else None),
+                     "shear": v.get("shear", "dvx_dy"),
+                     "diffusivity": v.get("diffusivity", "config"),
+                     "scenes": list(v.get("scenes") or HOPPERS)}
+    return out
+
+
+ORDER_VARIANTS = _order_variants()
+ORDER_REFERENCE = HSEG.get("order_reference")
+ORDER_RUNS = [(s, v) for s in HOPPERS for v, spec in ORDER_VARIANTS.items()
+              if s in spec["scenes"]]
+
+
+def order_variant_files():
+    return [f"{RESULTS}/{s}/variants/{v}/order.json" for s, v in ORDER_RUNS]
 
 
 rule run_hopper_order_variant:
@@ -523,9 +549,9 @@ rule run_hopper_order_variant:
         scene=_alternatives(HOPPERS),
         variant=_alternatives(list(ORDER_VARIANTS)),
     params:
-        variant=lambda w: ORDER_VARIANTS[w.variant],
+        variant=lambda w: {k: v for k, v in ORDER_VARIANTS[w.variant].items() if k != "scenes"},
         default_scheme=HSEG["scheme"],
-        diffusivity=lambda w: config["scenes"][w.scene]["segregation"]["diffusivity"],
+        diffusivity=lambda w: hopper_diffusivity(w.scene, ORDER_VARIANTS[w.variant]["diffusivity"]),
         initial_fines=lambda w: config["scenes"][w.scene]["segregation"]["fines_fractions"][0],
         sample_fraction=HSEG["sample_fraction"],
         output_every=HSEG["output_every"],
@@ -546,12 +572,14 @@ rule tabulate_hopper_order_variants:
     message:
         "Table of the hopper order variants"
     input:
-        rows=[f"{RESULTS}/{s}/variants/{v}/order.json" for s in HOPPERS for v in ORDER_VARIANTS],
+        rows=order_variant_files(),
+        diagnosis=RESULTS + "/tables/hopper_flow_diagnosis.json",
     output:
         table=report(RESULTS + "/tables/hopper_order_variants.csv",
                      caption="../report/hopper_order_variants.rst", category="Hopper"),
         record=RESULTS + "/tables/hopper_order_variants.yaml",
     params:
+        reference=ORDER_REFERENCE,
         code=script_code("tabulate_hopper_order_variants.py"),
     log:
         RESULTS + "/logs/tabulate_hopper_order_variants.log",
@@ -561,6 +589,32 @@ rule tabulate_hopper_order_variants:
         runtime=5,
     script:
         "../scripts/tabulate_hopper_order_variants.py"
+
+
+rule plot_hopper_order_variants:
+    message:
+        "Companion of Fig. 10: x_i/x_f per order variant, the paper's model and the best match"
+    input:
+        rows=order_variant_files(),
+    output:
+        png=report(RESULTS + "/figures/hopper_order_variants.png",
+                   caption="../report/hopper_order_variants_figure.rst", category="Hopper"),
+        pdf=RESULTS + "/figures/hopper_order_variants.pdf",
+        record=RESULTS + "/figures/hopper_order_variants.yaml",
+    params:
+        reference=ORDER_REFERENCE,
+        # the prediction hopper (Fig. 10) first
+        scenes=sorted(HOPPERS, key=lambda s: s != PRED_SCENE),
+        dpi=config["figures"]["dpi"],
+        code=script_code("plot_hopper_order_variants.py"),
+    log:
+        RESULTS + "/logs/plot_hopper_order_variants.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/plot_hopper_order_variants.py"
 
 
 # Flow diagnosis of the paper hoppers (granseg.hopper_flow_diagnosis; issue 13 item 1): does the

@@ -137,18 +137,40 @@ properties:
             items: {type: number, minimum: 0, maximum: 1}
             description: Radial range of the slope fit, shares of the surface radius.
       order_variants:
-        type: object
+        type: [object, "null"]
         description: >-
           Variants of the hopper order study (rule run_hopper_order_variant), by label: the ADS
-          scheme (null = scheme above) and the balance of each; rows of
-          results/tables/hopper_order_variants.csv. Empty or absent = no table.
+          scheme (null = scheme above), the balance, the fill, the flux's shear measure and D
+          model, and the hoppers of each; rows of results/tables/hopper_order_variants.csv.
+          Empty, null or absent = no table; a variant set to null is left out.
         additionalProperties:
-          type: object
+          type: [object, "null"]
           additionalProperties: false
           required: [scheme, geometry]
           properties:
             scheme: {type: ["string", "null"], description: "ADS scheme; null = scheme above."}
             geometry: {enum: [axisymmetric, planar], description: "Balance of the run."}
+            fill: {enum: [well_mixed, heap],
+                   description: "Initial fill: well mixed (paper) or heap filled (heap_fill)."}
+            shear: {enum: [dvx_dy, magnitude],
+                    description: "Shear rate of the flux: |dv_x/dy| (paper) or sqrt(2 D:D)."}
+            diffusivity: {enum: [config, shear_field],
+                          description: "D: the scene's configured value or A gamma(x, t) d^2."}
+            scenes:
+              type: ["array", "null"]
+              minItems: 1
+              items: {type: string}
+              description: "Hoppers that run the variant (paper hoppers); null = all."
+      order_reference:
+        type: ["string", "null"]
+        description: "Order variant drawn as the paper's model in the order figure."
+      heap_fill:
+        type: object
+        additionalProperties: false
+        required: [amplitude]
+        properties:
+          amplitude: {type: number, minimum: 0, maximum: 1,
+                      description: "Heap-fill amplitude a (fines excess on the axis / x_f), 1."}
       calibration_fines: {type: number, exclusiveMinimum: 0, maximum: 1,
                           description: "Initial fines fraction of the calibration case, 1."}
       diffusivity:
