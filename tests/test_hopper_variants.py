@@ -70,6 +70,13 @@ def test_heap_filled_run_conserves_and_starts_from_the_stratified_load(vessel):
     assert np.sum(w * np.nan_to_num(c0)) / np.sum(w) == pytest.approx(0.2, rel=1e-12)
 
 
+def test_a_fill_with_a_given_fines_field_is_refused(vessel):
+    with pytest.raises(ParameterError, match="fill"):
+        hopper_ads.run_discharge(vessel, diffusivity=1e-8, percolation_length=0.0,
+                                 initial_fines=np.full((2, 2), 0.1), output_every=0.1,
+                                 fill={"model": "heap", "amplitude": 0.5})
+
+
 def test_a_heap_fill_alone_sends_the_fines_out_first_from_a_centre_draining_vessel(vessel):
     """No percolation (S = 0): the well-mixed load has no order, the heap-filled one (fines on
     the axis, where the outlet draws first) sends its fines excess out first."""
