@@ -181,6 +181,8 @@ def test_companion_figure_builds_from_small_rows(tmp_path):
     fig = plot.figure_order_variants(rows, ["h15", "h55"], "paper", best)
     labels = [t.get_text() for ax in fig.axes for t in ax.get_legend().get_texts()]
     assert sum("[paper's model]" in t for t in labels) == 2
-    assert any(t.startswith("flux: fines first") and "[best match]" in t for t in labels)
+    assert any(t.startswith("flux: fines first") and "[closest to coarse first]" in t
+               for t in labels)
+    assert any(t.startswith("heap: coarse first") and "[best match]" in t for t in labels)
     written = save_figure(fig, tmp_path / "f.png", tmp_path / "f.pdf", dpi=40)
     assert all(p.stat().st_size > 1000 for p in written)

@@ -13,7 +13,7 @@ log = config.log_to(sm.log[0], verbose=sm.config.get("verbose", False))
 rows = [json.loads(open(f).read()) for f in sm.input.rows]
 ref = sm.params.reference
 best = hopper_variants.best_match(rows, ref)
-titles = {s: f"{s}: paper's model ({ref}) and best match ({best.get(s) or 'none'})"
+titles = {s: f"{s}: paper's model ({ref}); closest to coarse first: {best.get(s) or 'none'}"
           for s in sm.params.scenes}
 fig = plot.figure_order_variants(rows, sm.params.scenes, ref, best, titles)
 save_figure(fig, sm.output.png, sm.output.pdf, dpi=sm.params.dpi)
