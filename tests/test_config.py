@@ -66,12 +66,7 @@ def test_merge_is_snakemakes_merge():
          ["invariant-axi.shear", "'gradient'"]),
         ("hopper_segregation.order_variants.dfield-axi.diffusivity", "shear",
          ["dfield-axi.diffusivity", "'shear'"]),
-        ("hopper_segregation.order_variants.dfield-axi.scenes", ["drum"],
-         ["dfield-axi.scenes", "'drum'", "paper hopper"]),
         ("hopper_segregation.heap_fill.amplitude", 1.5, ["heap_fill.amplitude", "1.5"]),
-        ("hopper_segregation.order_reference", "paper", ["order_reference", "'paper'"]),
-        ("hopper_segregation.order_reference", "invariant-axi",
-         ["order_reference", "'invariant-axi'", "hopper55"]),
     ],
 )
 def test_bad_values_rejected_with_one_line_naming_them(path, value, words):

@@ -13,6 +13,7 @@ import pytest
 from test_hopper_ads import _discharge
 from test_hopper_ads_solver import funnel_vessel
 
+from granseg import config as gconfig
 from granseg import filling, hopper_ads, hopper_variants
 from granseg import io as gio
 from granseg.errors import ParameterError
@@ -54,8 +55,8 @@ def vessel():
 
 def test_heap_filled_run_conserves_and_starts_from_the_stratified_load(vessel):
     fill = {"model": "heap", "amplitude": 0.5}
-    ds = hopper_ads.run_discharge(vessel, diffusivity=1e-8, percolation_length=1e-3,
-                                  initial_fines=0.2, fill=fill, output_every=0.1)
+    ds = hopper_variants.run_discharge(vessel, diffusivity=1e-8, percolation_length=1e-3,
+                                       initial_fines=0.2, fill=fill, output_every=0.1)
     assert abs(ds.attrs["fines_relative_change"]) < 1e-12
     assert abs(ds.attrs["large_relative_change"]) < 1e-12
     assert ds.attrs["initial_fill"] == "heap (a = 0.5)" and ds.attrs["initial_fines"] == 0.2
@@ -72,9 +73,22 @@ def test_heap_filled_run_conserves_and_starts_from_the_stratified_load(vessel):
 
 def test_a_fill_with_a_given_fines_field_is_refused(vessel):
     with pytest.raises(ParameterError, match="fill"):
-        hopper_ads.run_discharge(vessel, diffusivity=1e-8, percolation_length=0.0,
-                                 initial_fines=np.full((2, 2), 0.1), output_every=0.1,
-                                 fill={"model": "heap", "amplitude": 0.5})
+        hopper_variants.run_discharge(vessel, diffusivity=1e-8, percolation_length=0.0,
+                                      initial_fines=np.full((2, 2), 0.1), output_every=0.1,
+                                      fill={"model": "heap", "amplitude": 0.5})
+
+
+def test_well_mixed_variant_run_is_the_pipelines_run_and_the_shear_option_reaches_the_solver(
+        vessel):
+    kw = {"diffusivity": 1e-8, "percolation_length": 1e-3, "initial_fines": 0.2,
+          "output_every": 0.1}
+    base = hopper_ads.run_discharge(vessel, **kw)
+    same = hopper_variants.run_discharge(vessel, fill={"model": "well_mixed"}, **kw)
+    np.testing.assert_array_equal(same.discharged_fines_fraction, base.discharged_fines_fraction)
+    assert same.attrs["initial_fill"] == "well-mixed" and same.attrs["shear"] == "dvx_dy"
+    inv = hopper_variants.run_discharge(vessel, shear="magnitude", **kw)
+    assert inv.attrs["shear"] == "magnitude"
+    assert not np.allclose(inv.discharged_fines_fraction, base.discharged_fines_fraction)
 
 
 def test_a_heap_fill_alone_sends_the_fines_out_first_from_a_centre_draining_vessel(vessel):
@@ -82,8 +96,8 @@ def test_a_heap_fill_alone_sends_the_fines_out_first_from_a_centre_draining_vess
     the axis, where the outlet draws first) sends its fines excess out first."""
     rows = {}
     for name, fill in (("mixed", None), ("heap", {"model": "heap", "amplitude": 0.5})):
-        ds = hopper_ads.run_discharge(vessel, diffusivity=1e-8, percolation_length=0.0,
-                                      initial_fines=0.2, fill=fill, output_every=0.1)
+        ds = hopper_variants.run_discharge(vessel, diffusivity=1e-8, percolation_length=0.0,
+                                           initial_fines=0.2, fill=fill, output_every=0.1)
         rows[name] = hopper_variants.order_measures(ds, 0.05)
     assert rows["mixed"]["first"] == "none"
     assert rows["heap"]["first"] == "fines"
@@ -186,3 +200,22 @@ def test_companion_figure_builds_from_small_rows(tmp_path):
     assert any(t.startswith("heap: coarse first") and "[best match]" in t for t in labels)
     written = save_figure(fig, tmp_path / "f.png", tmp_path / "f.pdf", dpi=40)
     assert all(p.stat().st_size > 1000 for p in written)
+
+
+@pytest.mark.parametrize(("key", "value", "words"), [
+    ("order_variants.dfield-axi.scenes", ["drum"], ["dfield-axi.scenes", "'drum'", "paper hopper"]),
+    ("order_reference", "paper", ["order_reference", "'paper'"]),
+    ("order_reference", "invariant-axi", ["order_reference", "'invariant-axi'", "hopper55"]),
+    ("heap_fill", None, ["heap-axi.fill", "heap_fill.amplitude"]),
+])
+def test_order_variant_cross_key_rules_name_the_bad_value(key, value, words):
+    cfg = gconfig.load()
+    hopper_variants.check_config(cfg)  # the shipped configuration passes
+    node = cfg["hopper_segregation"]
+    *head, last = key.split(".")
+    for k in head:
+        node = node[k]
+    node[last] = value
+    with pytest.raises(ParameterError) as info:
+        hopper_variants.check_config(cfg)
+    assert "\n" not in str(info.value) and all(w in str(info.value) for w in words)

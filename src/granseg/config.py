@@ -90,38 +90,6 @@ def check_consistency(cfg: dict) -> None:
             f"config scenes.drum.particles: d_small = {d['d_small']!r} m is not below "
             f"d_large = {d['d_large']!r} m"
         )
-    check_order_variants(cfg)
-
-
-def check_order_variants(cfg: dict) -> None:
-    """The hopper order variants' cross-key rules: each variant's ``scenes`` are paper
-    hoppers, a heap fill has ``hopper_segregation.heap_fill``, and ``order_reference`` names
-    a variant that runs on every paper hopper. Raises :class:`ParameterError`."""
-    h = cfg.get("hopper_segregation", {})
-    variants = {k: v for k, v in (h.get("order_variants") or {}).items() if v is not None}
-    if not variants:
-        return
-    hoppers = list((cfg.get("paper") or {}).get("hopper_scenes") or [])
-    for name, v in variants.items():
-        bad = [s for s in (v.get("scenes") or []) if s not in hoppers]
-        if bad:
-            raise ParameterError(
-                f"config hopper_segregation.order_variants.{name}.scenes: {bad[0]!r} is not a "
-                f"paper hopper (paper.hopper_scenes: {hoppers})")
-        if v.get("fill") == "heap" and not h.get("heap_fill"):
-            raise ParameterError(
-                f"config hopper_segregation.order_variants.{name}.fill: 'heap' needs "
-                "hopper_segregation.heap_fill.amplitude")
-    ref = h.get("order_reference")
-    if ref not in variants:
-        raise ParameterError(
-            f"config hopper_segregation.order_reference: {ref!r} is not an order variant "
-            f"({sorted(variants)})")
-    missing = [s for s in hoppers if s not in (variants[ref].get("scenes") or hoppers)]
-    if missing:
-        raise ParameterError(
-            f"config hopper_segregation.order_reference: {ref!r} does not run on {missing[0]!r}"
-            " (the reference must run on every paper hopper)")
 
 
 # --------------------------------------------------------------------------------------------

@@ -25,9 +25,9 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from granseg import hopper_ads
+from granseg import ads, filling, hopper_ads
 from granseg import io as gio
-from granseg.errors import ParameterError
+from granseg.errors import ContractError, ParameterError
 
 COLUMNS = ("scene", "variant", "flow", "flux", "scheme", "balance", "fill", "shear",
            "diffusivity_model", "heap_amplitude", "percolation_length_m", "diffusivity_m2_per_s",
@@ -48,6 +48,72 @@ def flux_name(shear: str, diffusivity_model: str) -> str:
     """The flux column: eq. 5 with its shear measure, along gravity, and its D model."""
     return (f"eq. 5: S {SHEAR_NAMES[shear]} along gravity; "
             f"{DIFFUSIVITY_NAMES[diffusivity_model]}")
+
+
+def run_discharge(flow, *, diffusivity, percolation_length: float, initial_fines: float,
+                  geometry: str = "axisymmetric", output_every: float = 0.05,
+                  scheme: str | None = None, shear: str = "dvx_dy", fill: dict | None = None,
+                  progress=None) -> xr.Dataset:
+    """:func:`granseg.hopper_ads.run_discharge` with the flux's shear measure and the fill.
+
+    ``shear`` goes to :func:`granseg.ads.solve` (``dvx_dy``, the paper's ``|dv_x/dy|``, or
+    ``magnitude``, ``sqrt(2 D:D)``). ``initial_fines`` is the load's fines fraction (a number)
+    and ``fill`` how it is laid out (:func:`granseg.filling.initial_fines`: ``None`` or
+    ``{"model": "well_mixed"}``, or ``{"model": "heap", "amplitude": a}``, the heap-filled
+    load on the flow's first material field under ``geometry``'s balance, which holds the
+    same fines). The result records ``initial_fines`` as the load's fraction (the excesses are
+    measured against it) and ``initial_fill`` (:func:`granseg.filling.describe`).
+
+    (Here rather than in :mod:`granseg.hopper_ads`, whose every workflow job would rerun on a
+    change to it.)
+    """
+    if np.ndim(initial_fines) != 0:
+        raise ParameterError("initial_fines of an order variant is the load's fines fraction "
+                             "(a number); a fill lays it out")
+    ds = hopper_ads.section_flow(flow, geometry)
+    if "time" not in ds.dims or ds.sizes["time"] < 2:
+        raise ContractError("hopper discharge needs a transient flow field (>= 2 time samples)")
+    c0 = filling.initial_fines(fill, ds.material_fraction.isel(time=0).values, ds.x.values,
+                               mean=float(initial_fines), geometry=geometry)
+    kw = {} if scheme is None else {"scheme": scheme}
+    out = ads.solve(ds, diffusivity=diffusivity, percolation_length=percolation_length,
+                    initial_fines=c0, t_end=float(ds.time.values[-1]),
+                    output_every=output_every, shear=shear, progress=progress, **kw)
+    out.attrs.update(hopper_geometry_treatment=geometry, initial_fines=float(initial_fines),
+                     initial_fill=filling.describe(fill))
+    return out
+
+
+def check_config(cfg: dict) -> None:
+    """The order variants' cross-key rules (the workflow checks them when it reads its
+    configuration): each variant's ``scenes`` are paper hoppers, a heap fill has
+    ``hopper_segregation.heap_fill``, and ``order_reference`` names a variant that runs on
+    every paper hopper. Raises :class:`ParameterError`, one line naming the key and value."""
+    h = cfg.get("hopper_segregation", {})
+    variants = {k: v for k, v in (h.get("order_variants") or {}).items() if v is not None}
+    if not variants:
+        return
+    hoppers = list((cfg.get("paper") or {}).get("hopper_scenes") or [])
+    for name, v in variants.items():
+        bad = [s for s in (v.get("scenes") or []) if s not in hoppers]
+        if bad:
+            raise ParameterError(
+                f"config hopper_segregation.order_variants.{name}.scenes: {bad[0]!r} is not a "
+                f"paper hopper (paper.hopper_scenes: {hoppers})")
+        if v.get("fill") == "heap" and not h.get("heap_fill"):
+            raise ParameterError(
+                f"config hopper_segregation.order_variants.{name}.fill: 'heap' needs "
+                "hopper_segregation.heap_fill.amplitude")
+    ref = h.get("order_reference")
+    if ref not in variants:
+        raise ParameterError(
+            f"config hopper_segregation.order_reference: {ref!r} is not an order variant "
+            f"({sorted(variants)})")
+    missing = [s for s in hoppers if s not in (variants[ref].get("scenes") or hoppers)]
+    if missing:
+        raise ParameterError(
+            f"config hopper_segregation.order_reference: {ref!r} does not run on {missing[0]!r}"
+            " (the reference must run on every paper hopper)")
 
 
 def order_measures(ds: xr.Dataset, sample_fraction: float, min_excess: float = 1e-6) -> dict:

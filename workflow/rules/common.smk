@@ -8,6 +8,7 @@ from pathlib import Path
 
 from granseg import config as gconfig
 from granseg import drum_ensemble as gens
+from granseg import hopper_variants
 from granseg import provenance
 from granseg import scenes as gscenes
 

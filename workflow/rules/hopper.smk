@@ -526,6 +526,7 @@ def _order_variants():
     return out
 
 
+hopper_variants.check_config(config)
 ORDER_VARIANTS = _order_variants()
 ORDER_REFERENCE = HSEG.get("order_reference")
 ORDER_RUNS = [(s, v) for s in HOPPERS for v, spec in ORDER_VARIANTS.items()

@@ -32,7 +32,7 @@ else:  # shear_field
 log.info("%s, variant %s: scheme %s, %s balance, shear %s, D %s, fill %s, S = %.4g m, x_f = %g",
          sm.wildcards.scene, sm.wildcards.variant, scheme, v["geometry"], v["shear"], how,
          filling.describe(fill), S, p["initial_fines"])
-ds = hopper_ads.run_discharge(
+ds = hopper_variants.run_discharge(
     flow, diffusivity=D, percolation_length=S, initial_fines=p["initial_fines"],
     geometry=v["geometry"], output_every=p["output_every"], scheme=scheme, shear=v["shear"],
     fill=fill, progress=Progress(log.info))
