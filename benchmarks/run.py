@@ -22,7 +22,7 @@ and the marching; plus a default run with an empty numba cache (compile time). W
 ``benchmarks/results/ads_cli.csv``.
 
 ``--hopper`` instead times the moving-material stepper of the hopper discharges
-(:class:`granseg.ads.stepping.FVVariableStepper`) on a hopper flow file (default
+(:class:`granseg.ads.finite_volume.FVVariableStepper`) on a hopper flow file (default
 ``results/hopper55/flow/fields.nc``, the S-sweep case: D = 2.5 mm^2/s, S = 2 mm, x_f = 0.1,
 axisymmetric; ``--refine 2`` for the synthetic twin's grid): the NumPy form of the step
 (``step_reference``) and the compiled step (``step``) march the same steps from t = 0 to
@@ -54,7 +54,8 @@ import numpy as np
 import granseg
 import granseg.ads as ads
 from granseg import metadata
-from granseg.ads.solver import as_flow, build_problem, crop, material_box
+from granseg.ads.problem import build_problem, crop, material_box
+from granseg.ads.solver import as_flow
 from granseg.flows import analytic
 
 D, S, C0 = 16.1e-6, 0.29e-3, 0.5

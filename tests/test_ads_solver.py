@@ -253,13 +253,14 @@ def test_implicit_steady_solver_axisymmetric_conserves_and_agrees():
     ("muscl-vanleer", "two-samples"),
 ])
 def test_fused_step_is_the_reference_step_bit_for_bit(scheme, case):
-    """The fused, wavefront kernel (kernels.fv_step_fused) gives the same bits as the
-    reference kernel kernels.fv_step (fv_rhs per stage) with the interpolated coefficients."""
+    """The fused, wavefront kernel (fv_kernels.fv_step_fused) gives the same bits as the
+    reference kernel fv_kernels.fv_step (fv_rhs per stage) with the interpolated coefficients."""
     from dataclasses import replace
 
-    from granseg.ads import kernels
-    from granseg.ads.solver import as_flow, build_problem
-    from granseg.ads.stepping import FVStepper
+    from granseg.ads import fv_kernels
+    from granseg.ads.finite_volume import FVStepper
+    from granseg.ads.problem import build_problem
+    from granseg.ads.solver import as_flow
 
     D_ = D
     if case in ("drum", "d-field", "two-samples"):
@@ -287,10 +288,10 @@ def test_fused_step_is_the_reference_step_bit_for_bit(scheme, case):
     for k in range(12):
         t = 0.1 + k * dt
         tm = t + 0.5 * dt
-        rb = kernels.fv_step(b, st.invm, st.act, problem.at(problem.Fx, tm), st.Kx,
-                             problem.at(problem.Fy, tm), st.Ky, problem.at(st.Wy, tm), st.no_sink,
-                             problem.grid.periodic_x, st.scheme.order, st.scheme.lim, dt,
-                             st.scheme.stages, *work)
+        rb = fv_kernels.fv_step(b, st.invm, st.act, problem.at(problem.Fx, tm), st.Kx,
+                                problem.at(problem.Fy, tm), st.Ky, problem.at(st.Wy, tm),
+                                st.no_sink, problem.grid.periodic_x, st.scheme.order,
+                                st.scheme.lim, dt, st.scheme.stages, *work)
         ra = st.step(a, t, dt)
         assert ra == rb
     assert np.array_equal(a, b)

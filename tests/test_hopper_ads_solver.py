@@ -2,7 +2,7 @@
 
 The synthetic field mimics an FEM hopper export: the sampled velocity is non-zero in the thin
 free-surface cells (large throughflow next to a small fill), which is what drove ``q / m`` out of
-bounds before the conservative redistribution (:func:`granseg.ads.stepping.redistribute`).
+bounds before the conservative redistribution (:func:`granseg.ads.cut_cell.redistribute`).
 """
 
 import numpy as np
@@ -10,7 +10,7 @@ import pytest
 
 import granseg.ads as ads
 from granseg import io
-from granseg.ads.stepping import redistribute
+from granseg.ads.cut_cell import redistribute
 
 NR, NZ, H = 8, 16, 1e-3
 
@@ -78,7 +78,8 @@ def test_single_snapshot_with_outlet_reports_no_discharge_instead_of_zero():
 
 def _march_both(flow, D, S, c0, scheme, t_end):
     """The compiled step and its NumPy form (``step_reference``) over the same steps."""
-    from granseg.ads.solver import SAFETY, as_flow, build_problem, crop, material_box
+    from granseg.ads.problem import build_problem, crop, material_box
+    from granseg.ads.solver import SAFETY, as_flow
     from granseg.ads.stepping import march
 
     f = as_flow(flow)

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from granseg.ads import schemes, solve
-from granseg.ads.solver import as_flow, build_problem, initial_state
+from granseg.ads.problem import build_problem
+from granseg.ads.solver import as_flow, initial_state
 from granseg.ads.stepping import march
 from granseg.errors import ConvergenceError, StabilityError
 from granseg.flows import analytic

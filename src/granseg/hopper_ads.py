@@ -59,7 +59,7 @@ import numpy as np
 import xarray as xr
 
 from . import ads, io
-from .ads.stepping import at_time
+from .ads.problem import at_time
 from .errors import ContractError, ParameterError
 
 #: Columns of a discharge curve CSV.

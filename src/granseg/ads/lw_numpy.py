@@ -1,6 +1,6 @@
 """Plain-NumPy implementation of the paper's Lax-Wendroff update, eq. (6).
 
-Same arguments and result as :func:`granseg.ads.kernels.lw_step`, written with array slicing
+Same arguments and result as :func:`granseg.ads.lw_kernels.lw_step`, written with array slicing
 over a one-cell ghost frame (periodic wrap in ``x`` when asked). It is the reference the
 benchmark compares the compiled kernels against.
 """

@@ -19,19 +19,18 @@ from __future__ import annotations
 import math
 import tempfile
 import time as _time
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
 from .. import io, metadata
-from ..errors import ContractError, ParameterError, StabilityError
+from ..errors import ParameterError, StabilityError
 from ..progress import Progress
-from . import kernels
 from . import schemes as _schemes
-from .grid import SHEAR_DEFINITIONS, Grid, Projector
-from .stepping import Problem, march
+from .grid import SHEAR_DEFINITIONS, Grid
+from .problem import build_problem, crop, diffusivity_field, material_box
+from .stepping import march
 
 #: Automatic time step as a fraction of the scheme's stability limit.
 SAFETY = 0.9
@@ -127,47 +126,6 @@ def _output_times(t_end, output_every, output_times):
     return np.array([0.0, t_end])
 
 
-def _divergence_stats(grid, Fx, Fy, active):
-    div = grid.divergence(Fx, Fy)
-    tot = np.abs(Fx).sum() + np.abs(Fy).sum()
-    rel = float(np.abs(div[active]).sum() / tot) if tot > 0 else 0.0
-    per_s = float(np.max(np.abs(div[active]) / grid.V[active], initial=0.0))
-    return rel, per_s
-
-
-def diffusivity_field(value, flow: io.FlowField, threshold: float) -> np.ndarray:
-    """A validated diffusivity cell field ``(1 or nt, ny, nx)`` (m^2/s) from an array ``value``.
-
-    ``value`` has shape ``(ny, nx)`` (constant in time) or ``(nt, ny, nx)`` on the flow's time
-    axis. On the material cells (``material_fraction >= threshold`` at any sample) every value
-    must be finite and >= 0, else :class:`ParameterError` names the first bad value and its
-    place; elsewhere values are not used (NaN allowed) and set to 0.
-    """
-    try:
-        d = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ParameterError(
-            f"diffusivity must be a number or an array of numbers (m2 s-1), got {value!r}"
-        ) from None
-    ny, nx = flow.shape
-    nt = flow.material_fraction.shape[0]
-    if d.shape == (ny, nx):
-        d = d[None]
-    elif d.ndim != 3 or d.shape[1:] != (ny, nx) or d.shape[0] not in (1, nt):
-        raise ParameterError(
-            f"diffusivity field has shape {d.shape}, expected ({ny}, {nx}) or ({nt}, {ny}, {nx}) "
-            "(y, x) on the flow grid, optionally on the flow's time axis"
-        )
-    active = (flow.material_fraction >= threshold).any(axis=0)
-    bad = active[None] & ~(np.isfinite(d) & (d >= 0))
-    if bad.any():
-        k, i, j = (int(a[0]) for a in np.nonzero(bad))
-        raise ParameterError(
-            f"diffusivity field has value {float(d[k, i, j])!r} at sample {k}, y={flow.y[i]:.6g} "
-            f"m, x={flow.x[j]:.6g} m inside the material; expected a finite number >= 0 (m2 s-1)"
-        )
-    return np.where(active[None], d, 0.0)
-
 
 def _field_stats(Dc: np.ndarray, flow: io.FlowField, grid: Grid, threshold: float) -> dict:
     """Min, volume-weighted mean and max of a D field over the material of each sample."""
@@ -182,125 +140,6 @@ def _field_stats(Dc: np.ndarray, flow: io.FlowField, grid: Grid, threshold: floa
             "diffusivity_mean_m2_per_s": float(np.sum(v * w) / np.sum(w)),
             "diffusivity_max_m2_per_s": float(v.max())}
 
-
-def build_problem(flow: io.FlowField, *, D, S: float, shear: str, threshold: float,
-                  project: bool = True):
-    """Discretise ``flow``: material mask, projected face fluxes, face shear; plus diagnostics.
-
-    ``D`` is a number (m^2/s) or a validated cell field ``(1 or nt, ny, nx)`` on ``flow``'s grid
-    (:func:`diffusivity_field`); a field is kept as ``Problem.Dc`` and ``Problem.D`` is then its
-    largest value.
-    """
-    Dc = None
-    if np.ndim(D) > 0:
-        Dc = np.ascontiguousarray(D, dtype=float)
-        D = float(Dc.max(initial=0.0))
-    grid = Grid(flow.x, flow.y, flow.geometry, flow.periodic_x)
-    phi = flow.material_fraction
-    active = (phi >= threshold).any(axis=0) if phi.shape[0] > 1 else phi[0] >= threshold
-    if not active.any():
-        raise ContractError(
-            f"{flow.path or 'flow field'}: no cell has material_fraction >= {threshold!r}"
-        )
-    ox, oy = grid.open_faces(active)
-    proj = Projector(grid, active, ox, oy) if project else None
-    nt = phi.shape[0]
-    Fxs, Fys, gys = [], [], []
-    before, after = [], []
-    for k in range(nt):
-        Fx, Fy = grid.face_fluxes(flow.velocity_x[k], flow.velocity_y[k], ox, oy)
-        before.append(_divergence_stats(grid, Fx, Fy, active))
-        if proj is not None:
-            Fx, Fy = proj.project(Fx, Fy)
-            after.append(_divergence_stats(grid, Fx, Fy, active))
-        Fxs.append(Fx)
-        Fys.append(Fy)
-        gys.append(grid.face_shear(flow.velocity_x[k], flow.velocity_y[k], active, oy, shear))
-    outlet = None if flow.outlet is None else (flow.outlet & active)
-    problem = Problem(
-        grid=grid, active=active, times=np.asarray(flow.time, float), Fx=np.array(Fxs),
-        Fy=np.array(Fys), gy=np.array(gys), vx=flow.velocity_x, vy=flow.velocity_y, D=D, S=S,
-        shear=shear, outlet=outlet if outlet is not None and outlet.any() else None, Dc=Dc,
-    )
-    imbalance = 0.0
-    if nt > 1 and proj is not None:
-        imbalance = _volume_change(problem, flow, phi)
-    diag = {
-        "flow_divergence_before_projection_rel_l1": max(b[0] for b in before),
-        "flow_divergence_before_projection_max_per_s": max(b[1] for b in before),
-        "flow_divergence_after_projection_rel_l1": max((a[0] for a in after), default=np.nan),
-        "material_components": proj.ncomp if proj is not None else -1,
-        "material_volume_imbalance_rel": imbalance,
-    }
-    return problem, diag
-
-
-def _volume_change(problem: Problem, flow: io.FlowField, phi: np.ndarray) -> float:
-    """Set up the fluxes of a transient field whose material moves (fills ``problem``).
-
-    The file's material volume ``m = phi V`` is linear in time between samples. On interval
-    ``k`` only cells holding material at ``t_k`` or ``t_{k+1}`` take part; there the face fluxes
-    are ``(1 - a) P_k F(t_k) + a P_k F(t_{k+1}) + G_k``: the divergence-free projections (on that
-    interval's cells) of the sampled velocities plus a gradient field ``G_k`` whose divergence is
-    ``-dm/dt - s``; the sink ``s`` (outlet cells, shared in proportion to cell volume) discharges
-    what the connected material loses. The computed ``m`` then follows the file's. Before the
-    first and after the last sample the end samples are used with ``G = 0``. Returns the
-    relative material-volume change that no outlet could take (0 for a consistent field).
-    """
-    grid = problem.grid
-    act = problem.active
-    V = grid.V
-    m_file = np.clip(phi, 0.0, 1.0) * V[None] * act[None]
-    ts = problem.times
-    nt = ts.size
-    outlet = problem.outlet if problem.outlet is not None else np.zeros(grid.shape, bool)
-    cache = {}
-
-    fluxes = {}
-
-    def projector(mask):
-        key = mask.tobytes()
-        if key not in cache:
-            ox, oy = grid.open_faces(mask)
-            cache[key] = (Projector(grid, mask, ox, oy), ox, oy, key)
-        return cache[key]
-
-    def projected(k, proj, ox, oy, key):
-        # one projection (and one copy in memory) per sample and distinct material mask
-        if (k, key) not in fluxes:
-            Fx, Fy = grid.face_fluxes(flow.velocity_x[k], flow.velocity_y[k], ox, oy)
-            fluxes[(k, key)] = proj.project(Fx, Fy)
-        return fluxes[(k, key)]
-
-    parts = {}
-    lost, total = 0.0, float(m_file[0].sum())
-    for k in range(-1, nt):
-        ka, kb = max(k, 0), min(k + 1, nt - 1)
-        mask = act & ((m_file[ka] > 0) | (m_file[kb] > 0))
-        if not mask.any():
-            mask = act
-        proj, ox, oy, key = projector(mask)
-        fa = projected(ka, proj, ox, oy, key)
-        fb = projected(kb, proj, ox, oy, key)
-        sink = np.zeros(grid.shape)
-        g = (np.zeros_like(fa[0]), np.zeros_like(fa[1]))
-        if 0 <= k < nt - 1:
-            mdot = (m_file[kb] - m_file[ka]) / (ts[kb] - ts[ka])
-            labels = np.full(grid.shape, -1)
-            labels[mask] = proj.labels
-            for comp in range(proj.ncomp):
-                in_c = labels == comp
-                loss = -float(mdot[in_c].sum())
-                out_c = in_c & outlet
-                if loss > 0 and out_c.any():
-                    sink[out_c] = loss * V[out_c] / V[out_c].sum()
-                else:
-                    lost += abs(loss) * (ts[kb] - ts[ka])
-            g = proj.project(g[0], g[1], target=np.where(mask, -mdot - sink, 0.0))
-        parts[k] = (fa, fb, g, sink)
-    problem.parts = parts
-    problem.m0 = problem.at(m_file, 0.0)
-    return lost / total if total > 0 else 0.0
 
 
 class _Progress:
@@ -545,7 +384,8 @@ def solve(
         package_version=metadata.__version__, git_revision=metadata.git_revision(),
         wall_time_s=round(wall, 3), steady_solver=steady_solver,
         steady_iterations=implicit.get("iterations", "none"),
-        steady_final_rate_per_s=implicit.get("rate", "none"), **diag, **_clip_attrs(stepper),
+        steady_final_rate_per_s=implicit.get("rate", "none"), **diag,
+        **getattr(stepper, "clip_attrs", dict)(),
     )
     ds = xr.Dataset(
         {"concentration_small": (("time", "y", "x"), conc, metadata.attrs("concentration_small"))},
@@ -578,48 +418,6 @@ def solve(
                                            metadata.attrs("discharged_fines_fraction"))
     return ds
 
-
-def _clip_attrs(stepper) -> dict:
-    """Clipping counts of the paper's scheme (numba backend), for the output attributes."""
-    if not hasattr(stepper, "clipped_low") or stepper.scheme.kernel is not kernels.lw_step:
-        return {}
-    return {"clipped_nodes_below_0": int(stepper.clipped_low),
-            "clipped_nodes_above_1": int(stepper.clipped_high),
-            "clipped_steps": int(stepper.clipped_steps)}
-
-
-def material_box(flow: io.FlowField, threshold: float) -> tuple[slice, slice]:
-    """Index box of the rows and columns holding material cells (all columns if periodic)."""
-    phi = flow.material_fraction
-    act = (phi >= threshold).any(axis=0)
-    if not act.any():
-        raise ContractError(
-            f"{flow.path or 'flow field'}: no cell has material_fraction >= {threshold!r}"
-        )
-    rows = np.nonzero(act.any(axis=1))[0]
-    cols = np.nonzero(act.any(axis=0))[0]
-    # keep at least two cells per direction so the cropped grid still defines its spacing
-    r0, r1 = rows[0], max(rows[-1] + 1, rows[0] + 2)
-    c0, c1 = cols[0], max(cols[-1] + 1, cols[0] + 2)
-    if r1 > act.shape[0]:
-        r0, r1 = act.shape[0] - 2, act.shape[0]
-    if c1 > act.shape[1]:
-        c0, c1 = act.shape[1] - 2, act.shape[1]
-    if flow.periodic_x:
-        c0, c1 = 0, act.shape[1]
-    return slice(r0, r1), slice(c0, c1)
-
-
-def crop(flow: io.FlowField, sl: tuple[slice, slice]) -> io.FlowField:
-    """The part of ``flow`` inside the index box ``sl`` (cells outside hold no material)."""
-    sy, sx = sl
-    return replace(
-        flow, x=flow.x[sx], y=flow.y[sy],
-        velocity_x=np.ascontiguousarray(flow.velocity_x[:, sy, sx]),
-        velocity_y=np.ascontiguousarray(flow.velocity_y[:, sy, sx]),
-        material_fraction=np.ascontiguousarray(flow.material_fraction[:, sy, sx]),
-        outlet=None if flow.outlet is None else flow.outlet[sy, sx],
-    )
 
 
 def run(flow_path, output_path, **kwargs) -> Path:

@@ -1,7 +1,7 @@
 """Steady states by implicit pseudo-transient continuation (defect correction).
 
 For a steady flow field the steady state of a finite-volume scheme solves ``R(c) = 0``, where
-``R`` is the scheme's spatial residual (fines volume rate per cell, :func:`kernels.fv_rhs`). A
+``R`` is the scheme's spatial residual (fines volume rate per cell, :func:`fv_kernels.fv_rhs`). A
 closed vessel has a one-parameter family of such states, fixed by the total amount of fines.
 Each iteration solves
 
@@ -27,7 +27,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from ..errors import ConvergenceError, ParameterError
-from . import kernels
+from . import fv_kernels
 
 #: Initial pseudo-time step in explicit stability limits.
 DTAU0 = 100.0
@@ -74,7 +74,7 @@ def jacobian(stepper, c: np.ndarray) -> sp.csc_matrix:
 def residual(stepper, c: np.ndarray, out: np.ndarray) -> np.ndarray:
     """The scheme's spatial residual (fines volume rate per cell) at ``c``, into ``out``."""
     p, s = stepper.p, stepper.scheme
-    kernels.fv_rhs(c, stepper.act, p.Fx[0], stepper.Kx, p.Fy[0], stepper.Ky, stepper.Wy[0],
+    fv_kernels.fv_rhs(c, stepper.act, p.Fx[0], stepper.Kx, p.Fy[0], stepper.Ky, stepper.Wy[0],
                    stepper.no_sink, p.grid.periodic_x, s.order, s.lim, out)
     return out
 

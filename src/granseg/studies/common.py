@@ -10,12 +10,14 @@ import numpy as np
 
 from .. import io as gio
 from ..ads import schemes as _schemes
+from ..ads.lax_wendroff import LaxWendroffScheme
 
 #: The labelled variant of the paper's scheme: the percolation term as a central difference of
 #: the flux ``|Delta_y v_x| c (1 - c)``, zero at boundary nodes (an alternative reading of "zero
 #: segregation flux on the boundary"; not the paper's eqs. 18-20).
-LW_FLUX_VARIANT = _schemes.LaxWendroffScheme(
+LW_FLUX_VARIANT = LaxWendroffScheme(
     "liu-lax-wendroff-fluxbc (variant)", backend="numba", percolation_form="flux",
+    alternative=_schemes.DEFAULT_SCHEME,
     description="paper eqs. (6)-(17), percolation as a central flux difference with zero flux "
     "at boundary nodes (variant reading, not as published)",
 )

@@ -28,7 +28,8 @@ import numpy as np
 
 from ..ads import DEFAULT_SCHEME, solve
 from ..ads import schemes as _schemes
-from ..ads.solver import as_flow, build_problem, initial_state
+from ..ads.problem import build_problem
+from ..ads.solver import as_flow, initial_state
 from ..ads.stepping import march
 from ..ads.verification import LAYER, _logistic_cell_average
 from ..errors import GransegError

@@ -1,8 +1,8 @@
-"""Compiled (numba, single-thread) hot loops of the ADS schemes.
+"""Compiled (numba, single-thread) finite-volume loops of the ADS schemes.
 
-Finite-volume kernels work on fines concentration ``c`` (ny, nx), a material mask, face volume
-fluxes ``Fx`` (ny, nx+1) / ``Fy`` (ny+1, nx), diffusive conductances ``K = D A / h`` and
-percolation conductances ``W = S |gamma| A`` (y-faces), all zero on closed faces. The net
+The kernels work on fines concentration ``c`` (ny, nx), a material mask, face volume fluxes
+``Fx`` (ny, nx+1) / ``Fy`` (ny+1, nx), diffusive conductances ``K = D A / h`` and percolation
+conductances ``W = S |gamma| A`` (y-faces), all zero on closed faces. The net
 upward/rightward fines transport through a face is
 
     F c_face - K (c_R - c_L) - W c_above,face (1 - c_below,face)        (y-faces)
@@ -11,14 +11,14 @@ where ``c_face`` is the upwind value (first order) or the upwind value plus half
 (MUSCL, second order). Steps of a steady-field stepper run in :func:`fv_step_fused` (every stage
 in one wavefront sweep over the rows, :func:`_fv_row`); :func:`fv_rhs` and :func:`fv_step` are
 the plain reference it agrees with bit for bit (tested), and :func:`fv_rhs` also serves the
-transient stepper and the implicit steady solver. The moving-material (hopper) step is
-:func:`fv_step_variable` with its face data (:func:`interpolate_faces`, :func:`variable_exchange`),
-thin-cell merging (:func:`thin_cells`, :func:`merge_groups`), redistribution
-(:func:`out_of_bounds`, :func:`redistribute_sweep`) and concentration update
-(:func:`variable_concentration`) compiled too, each the NumPy form of
-:class:`granseg.ads.stepping.FVVariableStepper` to the last bit (tested). The paper's
-Lax-Wendroff finite-difference update is :func:`lw_step` (numba) and
-:mod:`granseg.ads.lw_numpy` (plain NumPy, identical algebra).
+moving-material step :func:`fv_step_variable` and the implicit steady solver. The loops around
+the moving-material step are in :mod:`granseg.ads.moving_kernels`, the paper's Lax-Wendroff
+update in :mod:`granseg.ads.lw_kernels`.
+
+Every compiled function here calls only compiled functions of this module: numba's cache
+(``cache=True``) checks the source file of the function it compiled, not of the functions it
+calls or inlines, so a kernel split from its callees would keep running a stale build after
+an edit of the callee.
 """
 
 from __future__ import annotations
@@ -170,7 +170,7 @@ def fv_step_variable(q, m, act, Fx0, Fy0, Fx1, Fy1, sink0, sink1, Kx, Ky, Wy0, W
     material leaves with its own concentration. The concentrations that set the face fluxes are
     ``q / m`` clipped to [0, 1]: the update stays conservative (flux form, whatever the face
     values), and a nearly empty cell cannot export an unbounded ``q / m``; the caller restores
-    ``0 <= q <= m`` afterwards (:func:`granseg.ads.stepping.redistribute`). Returns the
+    ``0 <= q <= m`` afterwards (:func:`granseg.ads.cut_cell.redistribute`). Returns the
     discharged (bulk, fines) volumes.
     """
     ny, nx = q.shape
@@ -200,311 +200,6 @@ def fv_step_variable(q, m, act, Fx0, Fy0, Fx1, Fy1, sink0, sink1, Kx, Ky, Wy0, W
             out_m += 0.5 * dt * sink1[i, j]
             out_q += 0.5 * dt * sink1[i, j] * c1[i, j]
     return out_m, out_q
-
-
-@njit(cache=True, error_model="numpy")
-def interpolate_faces(ax, bx, gx, w0, w1, out0, out1):
-    """``out = (1 - w) ax + w bx + gx``: a face field of an interval of a moving-material
-    flow at the weights ``w0`` (into ``out0``) and ``w1`` (``out1``) of its end sample, the
-    start and the end of a step, reading the samples once (no allocation)."""
-    ny, nx = out0.shape
-    for i in range(ny):
-        for j in range(nx):
-            a = ax[i, j]
-            b = bx[i, j]
-            g = gx[i, j]
-            out0[i, j] = (1.0 - w0) * a + w0 * b + g
-            out1[i, j] = (1.0 - w1) * a + w1 * b + g
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _minimum(a, b):
-    """``np.minimum`` of two finite numbers (the second when they compare equal)."""
-    return a if a < b else b
-
-
-@njit(cache=True, error_model="numpy")
-def variable_exchange(m, active, V, mfloor, Kx, Ky, Wy, k0, k1, w0, l0, l1, w1, periodic,
-                      fill, kx, ky, wy0, wy1, act_now):
-    """Exchange conductances of :func:`fv_step_variable` for material volumes ``m``.
-
-    ``fill = m / V`` on material cells (0 elsewhere); a face's conductances ``Kx``, ``Ky``
-    (diffusion) and ``Wy`` (percolation, samples ``[k]`` of the flow) are scaled by the
-    smaller fill of its two cells (1 on the faces of the grid's edge, and on a periodic
-    edge the fill of its two cells). ``wy0`` is ``Wy`` at the start of the step (samples
-    ``k0``, ``k1``, weight ``w0`` of ``k1``), ``wy1`` at its end (``l0``, ``l1``, ``w1``).
-    ``act_now`` marks the material cells holding material (``m > mfloor``). The arithmetic
-    is that of the NumPy expressions of :meth:`FVVariableStepper.step_reference
-    <granseg.ads.stepping.FVVariableStepper.step_reference>`, to the last bit.
-    """
-    ny, nx = m.shape
-    for i in range(ny):
-        for j in range(nx):
-            a = active[i, j] != 0
-            fill[i, j] = m[i, j] / V[i, j] if a else 0.0
-            act_now[i, j] = 1 if a and m[i, j] > mfloor[i, j] else 0
-    for i in range(ny):
-        for j in range(nx + 1):
-            if 0 < j < nx:
-                f = _minimum(fill[i, j - 1], fill[i, j])
-            elif periodic:
-                f = _minimum(fill[i, nx - 1], fill[i, 0])
-            else:
-                f = 1.0
-            kx[i, j] = Kx[i, j] * f
-    for i in range(ny + 1):
-        for j in range(nx):
-            f = _minimum(fill[i - 1, j], fill[i, j]) if 0 < i < ny else 1.0
-            ky[i, j] = Ky[i, j] * f
-            a0 = Wy[k0, i, j] if w0 == 0.0 else (1.0 - w0) * Wy[k0, i, j] + w0 * Wy[k1, i, j]
-            a1 = Wy[l0, i, j] if w1 == 0.0 else (1.0 - w1) * Wy[l0, i, j] + w1 * Wy[l1, i, j]
-            wy0[i, j] = a0 * f
-            wy1[i, j] = a1 * f
-
-
-@njit(cache=True, error_model="numpy")
-def variable_concentration(q, m, mfloor, active, c, dt):
-    """``c = q / m`` where ``m > mfloor`` (0 elsewhere), in place; returns ``max |c_new -
-    c_old| / dt`` over the material cells (1/s), NaN if any change there is not finite."""
-    ny, nx = q.shape
-    rate = 0.0
-    finite = True
-    for i in range(ny):
-        for j in range(nx):
-            mm = m[i, j]
-            new = q[i, j] / (mm if mm > 0.0 else 1.0) if mm > mfloor[i, j] else 0.0
-            if active[i, j]:
-                d = abs(new - c[i, j])
-                if not np.isfinite(d):
-                    finite = False
-                elif d > rate:
-                    rate = d
-            c[i, j] = new
-    return rate / dt if finite else np.nan
-
-
-@njit(cache=True, error_model="numpy")
-def thin_cells(m, active, mfloor, V, thin, half, thin_c):
-    """Masks of :func:`granseg.ads.stepping.merge_thin` into ``half`` (material cells at least
-    half full) and ``thin_c`` (``mfloor < m < thin V``); returns ``(any thin, any half)``."""
-    ny, nx = m.shape
-    any_thin = False
-    any_half = False
-    for i in range(ny):
-        for j in range(nx):
-            a = active[i, j]
-            mm = m[i, j]
-            h = a and mm >= 0.5 * V[i, j]
-            t = a and mm > mfloor[i, j] and mm < thin * V[i, j]
-            half[i, j] = h
-            thin_c[i, j] = t
-            any_thin |= t
-            any_half |= h
-    return any_thin, any_half
-
-
-@njit(cache=True, error_model="numpy")
-def merge_groups(q, m, half, thin_c, hi, hj, qs, ms, count, moved):
-    """Pool each thin cell with its host ``(hi, hj)``, in place (:func:`granseg.ads.stepping.
-    merge_thin`): the sums over a group in the order of ``np.bincount`` over the members in
-    C order, the pooled ``q = (sum q / sum m) m`` of every member of a group of two or more.
-    ``moved[:n]`` receives ``|q_new - q_old|`` of the changed members in C order; returns n."""
-    ny, nx = q.shape
-    for k in range(ny * nx):
-        qs[k] = 0.0
-        ms[k] = 0.0
-        count[k] = 0
-    for i in range(ny):
-        for j in range(nx):
-            if thin_c[i, j] or half[i, j]:
-                g = hi[i, j] * nx + hj[i, j] if thin_c[i, j] else i * nx + j
-                qs[g] += q[i, j]
-                ms[g] += m[i, j]
-                count[g] += 1
-    n = 0
-    for i in range(ny):
-        for j in range(nx):
-            if thin_c[i, j] or half[i, j]:
-                g = hi[i, j] * nx + hj[i, j] if thin_c[i, j] else i * nx + j
-                if count[g] > 1:
-                    new = qs[g] / ms[g] * m[i, j]
-                    moved[n] = abs(new - q[i, j])
-                    n += 1
-                    q[i, j] = new
-    return n
-
-
-@njit(cache=True, error_model="numpy")
-def out_of_bounds(q, m, active, mfloor):
-    """Whether :func:`granseg.ads.stepping.redistribute` has a cell to correct: a material
-    cell whose ``q`` lies outside ``[0, max(m, 0)]`` (``q`` itself if ``m <= mfloor``) by more
-    than ``1e-14 max(|m|, mfloor)``."""
-    ny, nx = q.shape
-    for i in range(ny):
-        for j in range(nx):
-            if not active[i, j]:
-                continue
-            mm = m[i, j]
-            qq = q[i, j]
-            if mm > mfloor[i, j]:
-                top = mm if mm > 0.0 else 0.0
-                target = min(max(qq, 0.0), top)
-            else:
-                target = 0.0
-            if abs(qq - target) > 1e-14 * max(abs(mm), mfloor[i, j]):
-                return True
-    return False
-
-
-@njit(cache=True, error_model="numpy")
-def redistribute_sweep(q, m, active, mfloor, half_any, hi, hj, bad, moved):
-    """One sweep of :func:`granseg.ads.stepping.redistribute` in place, bit for bit: every
-    offending cell (C order) keeps ``clip(q, 0, m)`` (0 if emptied) and hands the excess to its
-    host ``(hi, hj)`` (the nearest half-full cell; a half-full offender its fullest material
-    4-neighbour, first in the order right, left, up, down), all cells giving before any
-    receives. ``half_any``: whether any cell is half full (else no host). ``bad`` (3, n) is
-    scratch; ``moved[:k]`` receives ``|excess moved|`` of the k offenders (0 for one without a
-    host); returns k (0: nothing to do)."""
-    ny, nx = q.shape
-    n = 0
-    for i in range(ny):
-        for j in range(nx):
-            if not active[i, j]:
-                continue
-            mm = m[i, j]
-            qq = q[i, j]
-            if mm > mfloor[i, j]:
-                top = mm if mm > 0.0 else 0.0
-                target = min(max(qq, 0.0), top)
-            else:
-                target = 0.0
-            e = qq - target
-            if abs(e) > 1e-14 * max(abs(mm), mfloor[i, j]):
-                bad[0, n] = i * nx + j
-                bad[2, n] = e
-                n += 1
-    for k in range(n):
-        c = int(bad[0, k])
-        i = c // nx
-        j = c - i * nx
-        ti, tj = (hi[i, j], hj[i, j]) if half_any else (i, j)
-        if ti == i and tj == j:  # a half-full offender: its fullest material neighbour
-            best = -np.inf
-            for di, dj in ((0, 1), (0, -1), (1, 0), (-1, 0)):
-                a = i + di
-                b = j + dj
-                if 0 <= a < ny and 0 <= b < nx and active[a, b] and m[a, b] > best:
-                    best = m[a, b]
-                    ti, tj = a, b
-        has = ti != i or tj != j
-        e = bad[2, k] * (1.0 if has else 0.0)
-        bad[1, k] = ti * nx + tj if has else -1.0
-        bad[2, k] = e
-        q[i, j] -= e
-        moved[k] = abs(e)
-    for k in range(n):
-        if bad[1, k] >= 0:
-            t = int(bad[1, k])
-            a = t // nx
-            q[a, t - a * nx] += bad[2, k]
-    return n
-
-
-@njit(cache=True, error_model="numpy")
-def lw_step(c, interior, nux, nuy, mux, muy, A1, B1, sdt, dy, periodic, bi, bj, si, sj,
-            active, out):
-    """One step of the paper's Lax-Wendroff scheme, eq. (6), for fines (upper sign of eq. 2).
-
-    ``nux = v_x dt/dx``, ``nuy = v_y dt/dy`` (eqs. 7-8 with constant D), ``mux = D dt/dx^2``,
-    ``muy = D dt/dy^2`` (eqs. 9-10), ``A1 = Delta_y |Delta_y v_x|`` (eq. 19),
-    ``B1 = |Delta_y v_x|`` (eq. 18), ``sdt = S dt``. Interior nodes take eq. (6); boundary node
-    ``(bi, bj)`` then copies interior node ``(si, sj)``; every material node is clipped to [0, 1].
-    The result goes to ``out``; returns ``max |out - c|`` over material nodes.
-    """
-    _lw_update(c, interior, nux, nuy, mux, muy, A1, B1, sdt, dy, bi, bj, si, sj, out, False)
-    return _lw_clip(c, active, out)[0]
-
-
-@njit(cache=True, error_model="numpy")
-def lw_step_counted(c, interior, nux, nuy, mux, muy, A1, B1, sdt, dy, periodic, bi, bj, si, sj,
-                    active, out, flux_form):
-    """:func:`lw_step` that also counts the clipped nodes: returns ``(max change, n_low, n_high)``.
-
-    ``n_low`` / ``n_high`` are the material nodes eq. (6) put below 0 / above 1 (before clipping).
-    ``flux_form=True`` is the labelled variant (not the paper's text) that writes the percolation
-    term as the central difference of the flux ``B1 c (1 - c)``, zero at boundary nodes (where
-    ``B1 = 0``), instead of the chain-rule expansion with ``A1``.
-    """
-    _lw_update(c, interior, nux, nuy, mux, muy, A1, B1, sdt, dy, bi, bj, si, sj, out, flux_form)
-    return _lw_clip(c, active, out)
-
-
-@njit(cache=True, error_model="numpy")
-def _lw_update(c, interior, nux, nuy, mux, muy, A1, B1, sdt, dy, bi, bj, si, sj, out, flux_form):
-    """Eq. (6) on interior nodes and the boundary copy, into ``out`` (no clipping)."""
-    ny, nx = c.shape
-    for i in range(ny):
-        for j in range(nx):
-            out[i, j] = c[i, j]
-    for i in range(1, ny - 1):
-        for j in range(nx):
-            if not interior[i, j]:
-                continue
-            jm = j - 1 if j > 0 else nx - 1
-            jp = j + 1 if j < nx - 1 else 0
-            cc = c[i, j]
-            dx0 = 0.5 * (c[i, jp] - c[i, jm])
-            dy0 = 0.5 * (c[i + 1, j] - c[i - 1, j])
-            dxx = c[i, jp] - 2.0 * cc + c[i, jm]
-            dyy = c[i + 1, j] - 2.0 * cc + c[i - 1, j]
-            dxy = 0.25 * (c[i + 1, jp] - c[i - 1, jp] - c[i + 1, jm] + c[i - 1, jm])
-            vx = nux[i, j]
-            vy = nuy[i, j]
-            if flux_form:
-                cu = c[i + 1, j]
-                cd = c[i - 1, j]
-                perc = (B1[i + 1, j] * cu * (1.0 - cu) - B1[i - 1, j] * cd * (1.0 - cd)) / (
-                    2.0 * dy)
-            else:
-                dyc = (c[i + 1, j] - c[i - 1, j]) / (2.0 * dy)
-                perc = A1[i, j] * (1.0 - cc) * cc + B1[i, j] * (1.0 - 2.0 * cc) * dyc
-            out[i, j] = (
-                cc
-                - (vx * dx0 - (0.5 * vx * vx + mux) * dxx)
-                - (vy * dy0 - (0.5 * vy * vy + muy) * dyy)
-                + vx * vy * dxy
-                + sdt * perc
-            )
-    for k in range(bi.size):
-        out[bi[k], bj[k]] = out[si[k], sj[k]]
-
-
-@njit(cache=True, error_model="numpy")
-def _lw_clip(c, active, out):
-    """Clip material nodes of ``out`` to [0, 1]; ``(max |out - c|, n below 0, n above 1)``."""
-    ny, nx = c.shape
-    rate = 0.0
-    low = 0
-    high = 0
-    for i in range(ny):
-        for j in range(nx):
-            if active[i, j]:
-                v = out[i, j]
-                if v < 0.0:
-                    out[i, j] = 0.0
-                    low += 1
-                elif v > 1.0:
-                    out[i, j] = 1.0
-                    high += 1
-                d = abs(out[i, j] - c[i, j])
-                if not d <= rate:  # also catches NaN
-                    rate = d
-    return rate, low, high
-
-
-def empty_like(c):
-    """Work array helper (float64, same shape)."""
-    return np.empty_like(c, dtype=np.float64)
 
 
 

@@ -1,0 +1,293 @@
+"""The finite-volume schemes: :class:`FiniteVolumeScheme` and its steppers.
+
+:class:`FVStepper` steps a fixed material volume (steady or transient flow with material that
+does not move) with the fused compiled kernel :func:`granseg.ads.fv_kernels.fv_step_fused`;
+:class:`FVVariableStepper` steps the material and fines volumes of a transient field whose
+material moves (a discharging hopper), with the cut-cell corrections of
+:mod:`granseg.ads.cut_cell`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import fv_kernels, moving_kernels
+from .cut_cell import HostCache, merge_thin, redistribute
+from .grid import Grid
+from .problem import Problem
+
+
+class FiniteVolumeScheme:
+    """Conservative finite-volume scheme on projected, exactly divergence-free face fluxes.
+
+    Advection: upwind face values (``order=1``) or MUSCL face reconstruction with a slope limiter
+    (``order=2``; van Leer 1979, J. Comput. Phys. 32, 101; minmod / MC as in LeVeque, *Finite
+    Volume Methods for Hyperbolic Problems*, 2002, ch. 6). Percolation: the two-point flux
+    ``W c_above (1 - c_below)`` with ``W = S |gamma|_face A >= 0`` (a monotone flux for
+    ``f(c) = S |gamma| c (1 - c)``, cf. Gray & Thornton 2005), using limited reconstructions of
+    ``c_above`` and ``c_below`` at the face when ``order=2``. Diffusion: central two-point flux
+    ``D A (c_R - c_L) / h``. Time: forward Euler (``stages=1``) or the optimal s-stage
+    second-order strong-stability-preserving Runge-Kutta method SSPRK(s,2) (Spiteri & Ruuth
+    2002, SIAM J. Numer. Anal. 40, 469; s = 2 is the Heun form of Shu & Osher 1988, J. Comput.
+    Phys. 77, 439), whose SSP coefficient s - 1 allows ``s - 1`` times the forward-Euler step
+    for ``s`` right-hand sides. Transient fields with moving material use SSPRK(2,2).
+
+    Stability and boundedness bound (per forward-Euler stage; SSPRK(s,2) steps are convex
+    combinations of such stages): with limited face
+    values the update is a positive combination of neighbour differences, so
+    ``c`` stays in [0, 1] without clipping if, in every material cell,
+    ``dt <= m / (a sum|F| + sum K + b max(W_top, W_bottom))`` with ``a = 1, b = 2`` (MUSCL) or
+    ``a = 1/2, b = 1`` (upwind), times the SSP coefficient ``s - 1`` of SSPRK(s,2);
+    ``m`` is the cell volume, ``F`` the face volume fluxes, ``K``
+    the diffusive conductances ``D A / h``, ``W`` the percolation conductances. With a
+    diffusivity field, ``K`` of each face is ``D_face A / h`` with ``D_face`` the harmonic mean
+    of its two cells (:meth:`granseg.ads.grid.Grid.face_conductances`), so the bound uses the
+    local ``D``.
+    """
+
+    uses_projection = True
+
+    def __init__(self, name, *, order: int, stages: int, limiter: str = "vanleer",
+                 description: str = ""):
+        self.name, self.order, self.stages = name, order, stages
+        self.limiter = limiter
+        self.lim = fv_kernels.LIMITERS[limiter]
+        self.description = description
+
+    def __repr__(self):
+        return f"<ADS scheme {self.name!r}: {self.description}>"
+
+    def prepare(self, problem: Problem):
+        if problem.transient:
+            return FVVariableStepper(self, problem)
+        return FVStepper(self, problem)
+
+
+def _cell_sum(grid: Grid, fx: np.ndarray, fy: np.ndarray) -> np.ndarray:
+    """Sum over the four faces of each cell of face quantities ``fx``, ``fy`` (>= 0)."""
+    return fx[:, :-1] + fx[:, 1:] + fy[:-1, :] + fy[1:, :]
+
+
+class FVStepper:
+    """Stepper of a :class:`FiniteVolumeScheme`."""
+
+    #: bounded without clipping: :func:`~granseg.ads.stepping.march` checks [0, 1] after every step
+    check_bounds = True
+
+    def __init__(self, scheme, p: Problem):
+        self.scheme, self.p = scheme, p
+        g = p.grid
+        ox, oy = g.open_faces(p.active)
+        #: face conductances per flow sample when a time-varying D field is given, else None
+        self.Kx_t = self.Ky_t = None
+        if p.Dc is None:
+            self.Kx = np.where(ox, p.D * g.Ax / g.dx, 0.0)
+            self.Ky = np.where(oy, p.D * g.Ay / g.dy, 0.0)
+        else:
+            kx, ky = zip(*(g.face_conductances(d, ox, oy) for d in p.Dc), strict=True)
+            if len(kx) == 1:
+                self.Kx, self.Ky = kx[0], ky[0]
+            else:
+                # Kx, Ky: the largest conductance of each face over the samples, which bounds
+                # the linear interpolation in time (used by the stability bound)
+                self.Kx_t, self.Ky_t = np.array(kx), np.array(ky)
+                self.Kx, self.Ky = self.Kx_t.max(axis=0), self.Ky_t.max(axis=0)
+        self.Wy = p.S * p.gy * g.Ay[None]
+        self.act = p.active.astype(np.uint8)
+        self.invm = np.where(p.active, 1.0 / g.V, 0.0)
+        self.zero_sink = np.zeros(g.shape)
+        self.no_sink = np.zeros((0, 0))
+        self._fused_setup(ox, oy)
+        a, b = (1.0, 2.0) if scheme.order == 2 else (0.5, 1.0)
+        dts = []
+        if p.parts is not None:  # transient: the fluxes of every interval, at both ends
+            samples = [(fa[0] + g_[0], fa[1] + g_[1]) for fa, _, g_, _ in p.parts.values()]
+            samples += [(fb[0] + g_[0], fb[1] + g_[1]) for _, fb, g_, _ in p.parts.values()]
+        else:
+            samples = list(zip(p.Fx, p.Fy, strict=True))
+        for k, (fx_k, fy_k) in enumerate(samples):
+            kw = min(k, p.nt - 1) if p.parts is None else 0
+            absF = _cell_sum(g, np.abs(fx_k), np.abs(fy_k))
+            K = _cell_sum(g, self.Kx, self.Ky)
+            Wk = self.Wy[kw] if p.parts is None else self.Wy.max(axis=0)
+            W = np.maximum(Wk[:-1, :], Wk[1:, :])
+            rate = a * absF + K + b * W
+            with np.errstate(divide="ignore"):
+                lim = np.where(p.active & (rate > 0), g.V / np.where(rate > 0, rate, 1.0), np.inf)
+            dts.append(float(lim.min()))
+        # SSPRK(s,2) has SSP coefficient s - 1 (forward Euler and the transient stepper: 1)
+        ssp = scheme.stages - 1 if scheme.stages >= 2 and p.parts is None else 1
+        self.dt_limit = ssp * min(dts)
+        self.bound = (
+            f"{'MUSCL' if scheme.order == 2 else 'upwind'} boundedness bound "
+            f"dt <= {ssp} V / ({a:g} sum|F| + sum D A/h + {b:g} max S|gamma| A)"
+        )
+
+    def _fused_setup(self, ox: np.ndarray, oy: np.ndarray) -> None:
+        """Compact data and work buffers of :func:`fv_kernels.fv_step_fused`, allocated once."""
+        p, g = self.p, self.p.grid
+        ny, nx = g.shape
+        self.ox8, self.oy8 = ox.astype(np.uint8), oy.astype(np.uint8)
+        # the cell volume and the face areas vary with the column only (both geometries), so
+        # one row of 1/V and of D A / h serves every row (the kernel applies the open masks)
+        self.invv = np.ascontiguousarray(1.0 / g.V[0])
+        if p.Dc is None:
+            self.kx = np.ascontiguousarray((p.D * g.Ax / g.dx)[:1])
+            self.ky = np.ascontiguousarray((p.D * g.Ay / g.dy)[:1])
+        else:
+            self.kx, self.ky = self.Kx, self.Ky
+        s = self.scheme.stages
+        self.rings = np.zeros((max(s - 1, 1), fv_kernels.RING, nx))
+        self.sx = np.zeros(nx)
+        self.sy = np.zeros((s, 2, nx))
+        self.fb = np.zeros(nx + 1)
+        self.dqx = np.zeros((s, 2, nx))
+        self.fyrow = np.zeros((s, 2, nx))
+        self.frow = np.zeros((3, nx + 1))
+        #: ``(min, max)`` of the material concentrations after the last step
+        self.last_bounds = None
+
+    def conductances(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """Diffusive face conductances ``(Kx, Ky)`` at time ``t`` (linear between samples)."""
+        if self.Kx_t is None:
+            return self.Kx, self.Ky
+        return self.p.at(self.Kx_t, t), self.p.at(self.Ky_t, t)
+
+    def step(self, c: np.ndarray, t: float, dt: float) -> float:
+        p = self.p
+        tm = t + 0.5 * dt  # coefficients frozen at the midpoint keep SSPRK(s,2) second order
+        # the bracketing samples and the weight go to the kernel, which interpolates row by row
+        k0, k1, a = p.weights(tm)
+        rate, lo, hi = fv_kernels.fv_step_fused(
+            c, self.rings, self.act, self.ox8, self.oy8, p.Fx[k0], p.Fx[k1], p.Fy[k0], p.Fy[k1],
+            self.Wy[k0], self.Wy[k1], a, self.kx, self.ky, self.invv,
+            p.grid.periodic_x, self.scheme.order, self.scheme.lim, dt, self.scheme.stages,
+            self.sx, self.sy, self.fb, self.dqx, self.fyrow, self.frow,
+        )
+        self.last_bounds = (lo, hi)
+        return rate
+
+
+class FVVariableStepper(FVStepper):
+    """Finite-volume stepper for transient fields: material volume ``m`` and fines volume ``q``.
+
+    ``dm/dt = -div F - s`` and ``dq/dt = -div(F c_face) + exchange - s c`` with the fluxes of
+    :func:`granseg.ads.problem._volume_change`; ``c = q / m``. Diffusive and percolation
+    conductances are scaled by the smaller fill ``m / V`` of the two cells of a face. Species in
+    the vessel plus discharged stay equal to the initial amounts to round-off. ``discharged_m``,
+    ``discharged_q`` accumulate the volumes that left through outlet cells.
+    """
+
+    check_bounds = False  # c = q / m in nearly empty cells is not covered by the bound
+
+    def __init__(self, scheme, p: Problem):
+        super().__init__(scheme, p)
+        g = p.grid
+        ny, nx = g.shape
+        self.m = np.where(p.active, p.m0, 0.0)
+        self.q = None
+        self.mfloor = 1e-12 * g.V
+        self.work = [np.empty(g.shape) for _ in range(5)]
+        # buffers of :meth:`step`, allocated once: face fluxes at both ends of a step, the
+        # fill-scaled exchange conductances, the fill and the cells holding material
+        self.Fx01 = np.empty((2, ny, nx + 1))
+        self.Fy01 = np.empty((2, ny + 1, nx))
+        self.Kxf = np.empty((ny, nx + 1))
+        self.Kyf = np.empty((ny + 1, nx))
+        self.Wy01 = np.empty((2, ny + 1, nx))
+        self.fill = np.empty(g.shape)
+        self.act_now = np.empty(g.shape, np.uint8)
+        self.V = np.ascontiguousarray(g.V)
+        self.hosts = HostCache()
+        self.discharged_m = 0.0
+        self.discharged_q = 0.0
+        #: fines volume moved by :func:`redistribute` (sum of |excess|, m^3 or m^2)
+        self.redistributed = 0.0
+        #: fines volume moved by :func:`merge_thin` (sum of |change|, m^3 or m^2)
+        self.merged = 0.0
+
+    def fluxes(self, t: float, k: int):
+        p = self.p
+        (ax, ay), (bx, by), (gx, gy), sink = p.parts[k]
+        ts = p.times
+        a = 0.0 if not 0 <= k < ts.size - 1 else (t - ts[k]) / (ts[k + 1] - ts[k])
+        return (1 - a) * ax + a * bx + gx, (1 - a) * ay + a * by + gy, sink
+
+    def _start(self, c: np.ndarray) -> None:
+        if self.q is None:
+            self.q = c * self.m
+            self.work[0][...] = c  # concentrations kept by cells that empty
+
+    def _weight(self, t: float, k: int) -> float:
+        """Weight of the end sample of interval ``k`` at time ``t`` (0 outside the samples)."""
+        ts = self.p.times
+        return 0.0 if not 0 <= k < ts.size - 1 else (t - ts[k]) / (ts[k + 1] - ts[k])
+
+    def step(self, c: np.ndarray, t: float, dt: float) -> float:
+        """:meth:`step_reference` with compiled, allocation-free face data and concentration
+        update and the nearest half-full cells reused while they do not change (the same
+        result to the last bit, tested)."""
+        p, g = self.p, self.p.grid
+        self._start(c)
+        k = p.interval(t + 0.5 * dt)  # steps never straddle sample times (see solve)
+        (ax, ay), (bx, by), (gx, gy), sink = p.parts[k]
+        Fx, Fy = self.Fx01, self.Fy01
+        a0, a1 = self._weight(t, k), self._weight(t + dt, k)
+        moving_kernels.interpolate_faces(ax, bx, gx, a0, a1, Fx[0], Fx[1])
+        moving_kernels.interpolate_faces(ay, by, gy, a0, a1, Fy[0], Fy[1])
+        Kx, Ky = self.conductances(t + 0.5 * dt)  # a D field's conductances at the midpoint
+        k0, k1, w0 = p.weights(t)
+        l0, l1, w1 = p.weights(t + dt)
+        moving_kernels.variable_exchange(
+            self.m, self.act, self.V, self.mfloor, Kx, Ky, self.Wy, k0, k1, w0, l0, l1, w1,
+            g.periodic_x, self.fill, self.Kxf, self.Kyf, self.Wy01[0], self.Wy01[1],
+            self.act_now)
+        cw, dq, q1, m1, c1 = self.work
+        om, oq = fv_kernels.fv_step_variable(
+            self.q, self.m, self.act_now, Fx[0], Fy[0], Fx[1], Fy[1], sink, sink, self.Kxf,
+            self.Kyf, self.Wy01[0], self.Wy01[1], g.periodic_x, self.scheme.order,
+            self.scheme.lim, dt, cw, dq, q1, m1, c1, self.mfloor,
+        )
+        self.discharged_m += om
+        self.discharged_q += oq
+        self.merged += merge_thin(self.q, self.m, p.active, self.mfloor, g.V,
+                                  hosts=self.hosts)
+        self.redistributed += redistribute(self.q, self.m, p.active, self.mfloor, g.V,
+                                           hosts=self.hosts)
+        return moving_kernels.variable_concentration(self.q, self.m, self.mfloor, self.act, c, dt)
+
+    def step_reference(self, c: np.ndarray, t: float, dt: float) -> float:
+        """The step in NumPy around :func:`fv_kernels.fv_step_variable` (new arrays every step,
+        the nearest half-full cells searched anew): the plain form :meth:`step` agrees with
+        bit for bit, kept for the tests and ``benchmarks/run.py --hopper``."""
+        p, g = self.p, self.p.grid
+        self._start(c)
+        k = p.interval(t + 0.5 * dt)  # steps never straddle sample times (see solve)
+        Fx0, Fy0, s0 = self.fluxes(t, k)
+        Fx1, Fy1, s1 = self.fluxes(t + dt, k)
+        fill = np.where(p.active, self.m / g.V, 0.0)
+        fx = np.ones_like(self.Kx)
+        fx[:, 1:-1] = np.minimum(fill[:, :-1], fill[:, 1:])
+        if g.periodic_x:
+            fx[:, 0] = fx[:, -1] = np.minimum(fill[:, -1], fill[:, 0])
+        fy = np.ones_like(self.Ky)
+        fy[1:-1, :] = np.minimum(fill[:-1, :], fill[1:, :])
+        Wy0, Wy1 = p.at(self.Wy, t) * fy, p.at(self.Wy, t + dt) * fy
+        old = c.copy()
+        cw, dq, q1, m1, c1 = self.work
+        # MUSCL stencils reach only cells holding material now: an emptied cell's kept
+        # concentration must not shape its neighbours' face values
+        act_now = (self.act.astype(bool) & (self.m > self.mfloor)).astype(np.uint8)
+        Kx, Ky = self.conductances(t + 0.5 * dt)  # a D field's conductances at the midpoint
+        om, oq = fv_kernels.fv_step_variable(
+            self.q, self.m, act_now, Fx0, Fy0, Fx1, Fy1, s0, s1, Kx * fx, Ky * fy,
+            Wy0, Wy1, g.periodic_x, self.scheme.order, self.scheme.lim, dt, cw, dq, q1, m1,
+            c1, self.mfloor,
+        )
+        self.discharged_m += om
+        self.discharged_q += oq
+        self.merged += merge_thin(self.q, self.m, p.active, self.mfloor, g.V)
+        self.redistributed += redistribute(self.q, self.m, p.active, self.mfloor, g.V)
+        c[...] = np.where(self.m > self.mfloor, self.q / np.where(self.m > 0, self.m, 1.0), 0.0)
+        d = np.abs(c - old)[p.active]
+        return float(d.max(initial=0.0)) / dt if np.all(np.isfinite(d)) else float("nan")

@@ -1,0 +1,224 @@
+"""Compiled (numba, single-thread) loops of the moving-material (hopper) stepper.
+
+Around the step itself (:func:`granseg.ads.fv_kernels.fv_step_variable`): its face data
+(:func:`interpolate_faces`, :func:`variable_exchange`), thin-cell merging (:func:`thin_cells`,
+:func:`merge_groups`), redistribution (:func:`out_of_bounds`, :func:`redistribute_sweep`) and
+the concentration update (:func:`variable_concentration`), each the NumPy form of
+:class:`granseg.ads.finite_volume.FVVariableStepper` and :mod:`granseg.ads.cut_cell` to the last
+bit (tested). Every compiled function here calls only compiled functions of this module (see
+:mod:`granseg.ads.fv_kernels` on numba's cache).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True, error_model="numpy")
+def interpolate_faces(ax, bx, gx, w0, w1, out0, out1):
+    """``out = (1 - w) ax + w bx + gx``: a face field of an interval of a moving-material
+    flow at the weights ``w0`` (into ``out0``) and ``w1`` (``out1``) of its end sample, the
+    start and the end of a step, reading the samples once (no allocation)."""
+    ny, nx = out0.shape
+    for i in range(ny):
+        for j in range(nx):
+            a = ax[i, j]
+            b = bx[i, j]
+            g = gx[i, j]
+            out0[i, j] = (1.0 - w0) * a + w0 * b + g
+            out1[i, j] = (1.0 - w1) * a + w1 * b + g
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _minimum(a, b):
+    """``np.minimum`` of two finite numbers (the second when they compare equal)."""
+    return a if a < b else b
+
+
+@njit(cache=True, error_model="numpy")
+def variable_exchange(m, active, V, mfloor, Kx, Ky, Wy, k0, k1, w0, l0, l1, w1, periodic,
+                      fill, kx, ky, wy0, wy1, act_now):
+    """Exchange conductances of :func:`granseg.ads.fv_kernels.fv_step_variable` for material
+    volumes ``m``.
+
+    ``fill = m / V`` on material cells (0 elsewhere); a face's conductances ``Kx``, ``Ky``
+    (diffusion) and ``Wy`` (percolation, samples ``[k]`` of the flow) are scaled by the
+    smaller fill of its two cells (1 on the faces of the grid's edge, and on a periodic
+    edge the fill of its two cells). ``wy0`` is ``Wy`` at the start of the step (samples
+    ``k0``, ``k1``, weight ``w0`` of ``k1``), ``wy1`` at its end (``l0``, ``l1``, ``w1``).
+    ``act_now`` marks the material cells holding material (``m > mfloor``). The arithmetic
+    is that of the NumPy expressions of :meth:`FVVariableStepper.step_reference
+    <granseg.ads.finite_volume.FVVariableStepper.step_reference>`, to the last bit.
+    """
+    ny, nx = m.shape
+    for i in range(ny):
+        for j in range(nx):
+            a = active[i, j] != 0
+            fill[i, j] = m[i, j] / V[i, j] if a else 0.0
+            act_now[i, j] = 1 if a and m[i, j] > mfloor[i, j] else 0
+    for i in range(ny):
+        for j in range(nx + 1):
+            if 0 < j < nx:
+                f = _minimum(fill[i, j - 1], fill[i, j])
+            elif periodic:
+                f = _minimum(fill[i, nx - 1], fill[i, 0])
+            else:
+                f = 1.0
+            kx[i, j] = Kx[i, j] * f
+    for i in range(ny + 1):
+        for j in range(nx):
+            f = _minimum(fill[i - 1, j], fill[i, j]) if 0 < i < ny else 1.0
+            ky[i, j] = Ky[i, j] * f
+            a0 = Wy[k0, i, j] if w0 == 0.0 else (1.0 - w0) * Wy[k0, i, j] + w0 * Wy[k1, i, j]
+            a1 = Wy[l0, i, j] if w1 == 0.0 else (1.0 - w1) * Wy[l0, i, j] + w1 * Wy[l1, i, j]
+            wy0[i, j] = a0 * f
+            wy1[i, j] = a1 * f
+
+
+@njit(cache=True, error_model="numpy")
+def variable_concentration(q, m, mfloor, active, c, dt):
+    """``c = q / m`` where ``m > mfloor`` (0 elsewhere), in place; returns ``max |c_new -
+    c_old| / dt`` over the material cells (1/s), NaN if any change there is not finite."""
+    ny, nx = q.shape
+    rate = 0.0
+    finite = True
+    for i in range(ny):
+        for j in range(nx):
+            mm = m[i, j]
+            new = q[i, j] / (mm if mm > 0.0 else 1.0) if mm > mfloor[i, j] else 0.0
+            if active[i, j]:
+                d = abs(new - c[i, j])
+                if not np.isfinite(d):
+                    finite = False
+                elif d > rate:
+                    rate = d
+            c[i, j] = new
+    return rate / dt if finite else np.nan
+
+
+@njit(cache=True, error_model="numpy")
+def thin_cells(m, active, mfloor, V, thin, half, thin_c):
+    """Masks of :func:`granseg.ads.cut_cell.merge_thin` into ``half`` (material cells at least
+    half full) and ``thin_c`` (``mfloor < m < thin V``); returns ``(any thin, any half)``."""
+    ny, nx = m.shape
+    any_thin = False
+    any_half = False
+    for i in range(ny):
+        for j in range(nx):
+            a = active[i, j]
+            mm = m[i, j]
+            h = a and mm >= 0.5 * V[i, j]
+            t = a and mm > mfloor[i, j] and mm < thin * V[i, j]
+            half[i, j] = h
+            thin_c[i, j] = t
+            any_thin |= t
+            any_half |= h
+    return any_thin, any_half
+
+
+@njit(cache=True, error_model="numpy")
+def merge_groups(q, m, half, thin_c, hi, hj, qs, ms, count, moved):
+    """Pool each thin cell with its host ``(hi, hj)``, in place (:func:`granseg.ads.cut_cell.
+    merge_thin`): the sums over a group in the order of ``np.bincount`` over the members in
+    C order, the pooled ``q = (sum q / sum m) m`` of every member of a group of two or more.
+    ``moved[:n]`` receives ``|q_new - q_old|`` of the changed members in C order; returns n."""
+    ny, nx = q.shape
+    for k in range(ny * nx):
+        qs[k] = 0.0
+        ms[k] = 0.0
+        count[k] = 0
+    for i in range(ny):
+        for j in range(nx):
+            if thin_c[i, j] or half[i, j]:
+                g = hi[i, j] * nx + hj[i, j] if thin_c[i, j] else i * nx + j
+                qs[g] += q[i, j]
+                ms[g] += m[i, j]
+                count[g] += 1
+    n = 0
+    for i in range(ny):
+        for j in range(nx):
+            if thin_c[i, j] or half[i, j]:
+                g = hi[i, j] * nx + hj[i, j] if thin_c[i, j] else i * nx + j
+                if count[g] > 1:
+                    new = qs[g] / ms[g] * m[i, j]
+                    moved[n] = abs(new - q[i, j])
+                    n += 1
+                    q[i, j] = new
+    return n
+
+
+@njit(cache=True, error_model="numpy")
+def out_of_bounds(q, m, active, mfloor):
+    """Whether :func:`granseg.ads.cut_cell.redistribute` has a cell to correct: a material
+    cell whose ``q`` lies outside ``[0, max(m, 0)]`` (``q`` itself if ``m <= mfloor``) by more
+    than ``1e-14 max(|m|, mfloor)``."""
+    ny, nx = q.shape
+    for i in range(ny):
+        for j in range(nx):
+            if not active[i, j]:
+                continue
+            mm = m[i, j]
+            qq = q[i, j]
+            if mm > mfloor[i, j]:
+                top = mm if mm > 0.0 else 0.0
+                target = min(max(qq, 0.0), top)
+            else:
+                target = 0.0
+            if abs(qq - target) > 1e-14 * max(abs(mm), mfloor[i, j]):
+                return True
+    return False
+
+
+@njit(cache=True, error_model="numpy")
+def redistribute_sweep(q, m, active, mfloor, half_any, hi, hj, bad, moved):
+    """One sweep of :func:`granseg.ads.cut_cell.redistribute` in place, bit for bit: every
+    offending cell (C order) keeps ``clip(q, 0, m)`` (0 if emptied) and hands the excess to its
+    host ``(hi, hj)`` (the nearest half-full cell; a half-full offender its fullest material
+    4-neighbour, first in the order right, left, up, down), all cells giving before any
+    receives. ``half_any``: whether any cell is half full (else no host). ``bad`` (3, n) is
+    scratch; ``moved[:k]`` receives ``|excess moved|`` of the k offenders (0 for one without a
+    host); returns k (0: nothing to do)."""
+    ny, nx = q.shape
+    n = 0
+    for i in range(ny):
+        for j in range(nx):
+            if not active[i, j]:
+                continue
+            mm = m[i, j]
+            qq = q[i, j]
+            if mm > mfloor[i, j]:
+                top = mm if mm > 0.0 else 0.0
+                target = min(max(qq, 0.0), top)
+            else:
+                target = 0.0
+            e = qq - target
+            if abs(e) > 1e-14 * max(abs(mm), mfloor[i, j]):
+                bad[0, n] = i * nx + j
+                bad[2, n] = e
+                n += 1
+    for k in range(n):
+        c = int(bad[0, k])
+        i = c // nx
+        j = c - i * nx
+        ti, tj = (hi[i, j], hj[i, j]) if half_any else (i, j)
+        if ti == i and tj == j:  # a half-full offender: its fullest material neighbour
+            best = -np.inf
+            for di, dj in ((0, 1), (0, -1), (1, 0), (-1, 0)):
+                a = i + di
+                b = j + dj
+                if 0 <= a < ny and 0 <= b < nx and active[a, b] and m[a, b] > best:
+                    best = m[a, b]
+                    ti, tj = a, b
+        has = ti != i or tj != j
+        e = bad[2, k] * (1.0 if has else 0.0)
+        bad[1, k] = ti * nx + tj if has else -1.0
+        bad[2, k] = e
+        q[i, j] -= e
+        moved[k] = abs(e)
+    for k in range(n):
+        if bad[1, k] >= 0:
+            t = int(bad[1, k])
+            a = t // nx
+            q[a, t - a * nx] += bad[2, k]
+    return n
