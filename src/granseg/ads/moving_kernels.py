@@ -148,24 +148,29 @@ def merge_groups(q, m, half, thin_c, hi, hj, qs, ms, count, moved):
     return n
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _excess(qq, mm, mf):
+    """``(e, out)`` of a material cell holding fines volume ``qq`` and material volume ``mm``
+    (``mf`` its ``mfloor``): the excess ``e = qq - clip(qq, 0, max(mm, 0))`` (``e = qq`` if the
+    cell is emptied, ``mm <= mf``) and whether it is out of bounds, ``|e| > 1e-14 max(|mm|,
+    mf)``: the clip target of :func:`granseg.ads.cut_cell.redistribute`."""
+    if mm > mf:
+        top = mm if mm > 0.0 else 0.0
+        target = min(max(qq, 0.0), top)
+    else:
+        target = 0.0
+    e = qq - target
+    return e, abs(e) > 1e-14 * max(abs(mm), mf)
+
+
 @njit(cache=True, error_model="numpy")
 def out_of_bounds(q, m, active, mfloor):
     """Whether :func:`granseg.ads.cut_cell.redistribute` has a cell to correct: a material
-    cell whose ``q`` lies outside ``[0, max(m, 0)]`` (``q`` itself if ``m <= mfloor``) by more
-    than ``1e-14 max(|m|, mfloor)``."""
+    cell out of bounds by :func:`_excess`."""
     ny, nx = q.shape
     for i in range(ny):
         for j in range(nx):
-            if not active[i, j]:
-                continue
-            mm = m[i, j]
-            qq = q[i, j]
-            if mm > mfloor[i, j]:
-                top = mm if mm > 0.0 else 0.0
-                target = min(max(qq, 0.0), top)
-            else:
-                target = 0.0
-            if abs(qq - target) > 1e-14 * max(abs(mm), mfloor[i, j]):
+            if active[i, j] and _excess(q[i, j], m[i, j], mfloor[i, j])[1]:
                 return True
     return False
 
@@ -185,15 +190,8 @@ def redistribute_sweep(q, m, active, mfloor, half_any, hi, hj, bad, moved):
         for j in range(nx):
             if not active[i, j]:
                 continue
-            mm = m[i, j]
-            qq = q[i, j]
-            if mm > mfloor[i, j]:
-                top = mm if mm > 0.0 else 0.0
-                target = min(max(qq, 0.0), top)
-            else:
-                target = 0.0
-            e = qq - target
-            if abs(e) > 1e-14 * max(abs(mm), mfloor[i, j]):
+            e, out = _excess(q[i, j], m[i, j], mfloor[i, j])
+            if out:
                 bad[0, n] = i * nx + j
                 bad[2, n] = e
                 n += 1
