@@ -159,6 +159,17 @@ def test_the_lists_the_rules_used_to_keep_by_hand_missed_these():
     assert "granseg.fem.drum" not in modules("solve_hopper_flow.py")
 
 
+def test_every_module_of_the_ads_and_hopper_ads_packages_is_tracked():
+    package = provenance.PACKAGE_DIR
+    names = {f"granseg.{sub}.{p.stem}" for sub in ("ads", "hopper_ads")
+             for p in (package / sub).glob("*.py") if p.name != "__init__.py"}
+    ads = {n for n in names if n.startswith("granseg.ads.")}
+    assert {"granseg.ads.problem", "granseg.ads.lax_wendroff", "granseg.ads.fv_kernels",
+            "granseg.hopper_ads.order"} <= names
+    assert ads <= modules("solve_segregation.py")
+    assert names <= modules("run_hopper_ads.py")
+
+
 def test_the_package_imports_nothing_static_analysis_cannot_see():
     package = provenance.PACKAGE_DIR
     data = [p for p in package.rglob("*") if p.is_file() and p.suffix != ".py"
