@@ -158,6 +158,27 @@ def _linear(tri, finder, values, px, py):
     return np.ma.filled(out.astype(float), np.nan)
 
 
+def sampler(snap: Snapshot):
+    """``at(values, pts)``: point values ``values`` of ``snap`` (one per point) at the points
+    ``pts`` (2, n), linear on the triangles; points outside (or round-off outside) the
+    triangulation take the value of the nearest point. The mesh-to-mesh transfer of both scenes
+    (a state moved to a remeshed region as a Newton warm start)."""
+    from scipy.spatial import cKDTree
+
+    tri, finder = _interpolators(snap)
+    tree = cKDTree(snap.points)
+
+    def at(values, pts):
+        v = _linear(tri, finder, values, pts[0], pts[1])
+        bad = np.isnan(v)
+        if np.any(bad):
+            _, idx = tree.query(np.asarray(pts)[:, bad].T)
+            v[bad] = values[idx]
+        return v
+
+    return at
+
+
 def interpolate_to_grid(snap: Snapshot, x, y, geometry: str = "planar", n_sub: int = 4,
                         fields: tuple[str, ...] = ()):
     """Linear transfer of a snapshot onto the grid of cell centres ``x``, ``y``.

@@ -129,23 +129,10 @@ def _transfer(old_problem, u, p, new_problem, omega=0.0):
     exactly rigid on the new mesh (interpolating the full velocity would create strain rates
     far above the regularisation rate there).
     """
-    from scipy.spatial import cKDTree
-
     u = u - _rigid(old_problem, omega)
-
     snap = export.snapshot_from_p2(old_problem.ubasis, u,
                                    scalars={"p": (old_problem.pbasis, p)})
-    tri, finder = export._interpolators(snap)
-    tree = cKDTree(snap.points)
-
-    def at(values, pts):
-        v = export._linear(tri, finder, values, pts[0], pts[1])
-        bad = np.isnan(v)
-        if np.any(bad):
-            _, idx = tree.query(pts[:, bad].T)
-            v[bad] = values[idx]
-        return v
-
+    at = export.sampler(snap)
     un = vector_dofs(new_problem.ubasis,
                      lambda X: np.array([at(snap.velocity[:, 0], X), at(snap.velocity[:, 1], X)]))
     un = un + _rigid(new_problem, omega)

@@ -131,25 +131,12 @@ def open_outlet_state(cfg: HopperConfig, mesh=None, progress=None):
 
 
 def transfer(flow_old: AxisymFlow, x_old, flow_new: AxisymFlow):
-    """Interpolate a state onto a new mesh (linear on the P2-split triangles; nearest value for
-    points just outside the old region). Used as the Newton warm start."""
-    import matplotlib.tri as mtri
-
+    """Interpolate a state onto a new mesh (:func:`granseg.fem.export.sampler`: linear on the
+    P2-split triangles, nearest value for points just outside the old region). Used as the
+    Newton warm start."""
     u, p = flow_old.split(x_old)
     snap = export.snapshot_from_p2(flow_old.ub, u, scalars={"p": (flow_old.pb, p)})
-    tri = mtri.Triangulation(snap.points[:, 0], snap.points[:, 1], snap.triangles)
-    finder = tri.get_trifinder()
-
-    def at(values, pts):
-        v = mtri.LinearTriInterpolator(tri, values, trifinder=finder)(pts[0], pts[1])
-        v = np.ma.filled(v.astype(float), np.nan)
-        bad = np.isnan(v)
-        if np.any(bad):
-            d2 = ((pts[0][bad, None] - snap.points[None, :, 0]) ** 2
-                  + (pts[1][bad, None] - snap.points[None, :, 1]) ** 2)
-            v[bad] = values[np.argmin(d2, axis=1)]
-        return v
-
+    at = export.sampler(snap)
     x = flow_new.zero_state()
     loc = flow_new.ub.doflocs
     x[0:flow_new.nu:2] = at(snap.velocity[:, 0], loc[:, 0::2])
