@@ -5,8 +5,8 @@ import pytest
 from skfem import MeshTri
 
 from granseg.errors import ConvergenceError
-from granseg.fem.axisym import AxisymFlow, Newtonian
-from granseg.fem.rheology import DruckerPrager
+from granseg.fem.axisym import AxisymFlow
+from granseg.fem.rheology import DruckerPrager, Newtonian
 
 
 def _box(n, R=1.0, L=1.0):

@@ -90,7 +90,7 @@ def test_nonconvergence_is_an_error():
     p = fd.DrumParameters(size_surface=0.012, regularisation=1.0)
     drum, pr = fd_solve._build(p, fd.initial_surface(p), 1.0)
     u, pp = fd_solve._initial_state(p, drum, pr)
-    with pytest.raises(ConvergenceError, match="residuals") as info:
+    with pytest.raises(ConvergenceError, match="residual history") as info:
         pr.newton(u, pp, tol=1e-12, max_iter=1, u_scale=0.056)
     assert len(info.value.history) == 2
 

@@ -74,6 +74,6 @@ def test_newton_non_finite_start_is_an_error_with_history():
     u, pp = fd_solve._initial_state(p, dm, pr)
     u = u.copy()
     u[pr.free[: pr.nu]] = np.nan
-    with pytest.raises(ConvergenceError, match="not finite.*residuals") as info:
+    with pytest.raises(ConvergenceError, match="not finite.*residual history") as info:
         pr.newton(u, pp, tol=1e-8, max_iter=5, u_scale=0.056)
     assert len(info.value.history) >= 1

@@ -14,14 +14,13 @@ Boundary conditions: u_r = 0 on the symmetry axis; on a wall no penetration u·n
 exactly by a nodal rotation to the wall tangent) and a regularised Coulomb friction traction
 τ_t = −μ_w p u_t / √(u_t² + ε²); traction free elsewhere (free surface, open outlet).
 
-The nonlinear system is solved by Newton's method with a backtracking line search; the Jacobian is
-exact (viscosity derivatives with respect to both γ̇² and p, convective and friction terms).
-Failure to converge raises :class:`granseg.errors.ConvergenceError` with the residual history.
+The nonlinear system is solved by Newton's method (:func:`granseg.fem.newton.newton`, Armijo line
+search and a pseudo-transient fallback); the Jacobian is exact (viscosity derivatives with
+respect to both γ̇² and p, convective and friction terms). Failure to converge raises
+:class:`granseg.errors.ConvergenceError` with the residual history.
 """
 
 from __future__ import annotations
-
-from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
@@ -36,8 +35,9 @@ from skfem import (
     asm,
 )
 
-from ..errors import ConvergenceError, ParameterError
-from .rheology import coulomb_wall
+from ..errors import ParameterError
+from .newton import LineSearch, newton, solve_sparse
+from .rheology import coulomb_wall, positive_part
 
 INTORDER = 4
 
@@ -61,22 +61,6 @@ def ddot(a, b):
 def div_r(u, r):
     """Axisymmetric divergence ∂_r u_r + u_r/r + ∂_z u_z (1/s)."""
     return u.grad[0][0] + u[0] / r + u.grad[1][1]
-
-
-# --------------------------------------------------------------------------------------------
-# reference viscosity model for verification (the granular rheologies live in .rheology)
-# --------------------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class Newtonian:
-    """Constant viscosity ``eta`` (Pa s)."""
-
-    eta: float
-
-    def __call__(self, gamma2, p):
-        one = np.ones_like(gamma2)
-        return self.eta * one, 0.0 * one, 0.0 * one
 
 
 # --------------------------------------------------------------------------------------------
@@ -192,32 +176,6 @@ def facet_flux(q, w):
 # --------------------------------------------------------------------------------------------
 # the problem
 # --------------------------------------------------------------------------------------------
-
-
-@dataclass
-class NewtonReport:
-    """Residual history of a Newton solve (scaled residual norms, one per iterate)."""
-
-    residuals: list[float] = field(default_factory=list)
-    steps: list[float] = field(default_factory=list)
-    state: np.ndarray | None = None  # the last iterate (kept for diagnosis after a failure)
-    criterion: str = "residual"  # which criterion ended the iteration
-    last_update: float = float("nan")  # relative size of the last rejected Newton correction
-    progress: object = None  # a granseg.progress.Progress hearing each iterate
-
-    def record(self, res: float, tol: float) -> None:
-        """Append a residual; report the way from the first residual down to ``tol`` (log
-        scale) as the fraction done."""
-        self.residuals.append(float(res))
-        if self.progress is not None:
-            r0 = self.residuals[0]
-            way = np.log(r0 / tol) if r0 > tol else 1.0
-            f = np.clip(np.log(r0 / max(res, 1e-300)) / way, 0.0, 1.0) if r0 > tol else 1.0
-            self.progress(float(f), f"Newton iterate {self.iterations}: residual {res:.2e}")
-
-    @property
-    def iterations(self) -> int:
-        return max(len(self.residuals) - 1, 0)
 
 
 class AxisymFlow:
@@ -413,9 +371,7 @@ class AxisymFlow:
         s = self.pressure_smoothing
         if s <= 0:
             return p, np.ones_like(p)
-        z = p / s
-        ps = s * np.logaddexp(0.0, z)
-        return ps, 0.5 * (1.0 + np.tanh(0.5 * z))
+        return positive_part(p, 0.0, s, form="softplus")
 
     def fields(self, x):
         """Quadrature-point fields of state ``x``: (u field, p values, γ̇², η, dη/dγ̇², dη/dp)."""
@@ -466,116 +422,52 @@ class AxisymFlow:
     # -- Newton ----------------------------------------------------------------------------
     def solve(self, x0=None, *, tol=1e-8, maxiter=40, min_step=1e-4, report=None,
               pseudo_time=1e-2, step_tol=1e-6, loose_tol=1e-3):
-        """Newton's method with a backtracking line search, falling back on pseudo-transient
-        continuation.
+        """Newton's method (:func:`granseg.fem.newton.newton`) with the ``"armijo"`` line search
+        (smallest step ``min_step``), falling back on pseudo-transient continuation from
+        ``pseudo_time`` (s; ``None``: no fallback), with the increment criterion of
+        ``step_tol`` and ``loose_tol``.
 
-        When the line search stalls, the iteration continues with implicit pseudo-time steps
-        (J + M/Δτ) δ = −R, M the r-weighted velocity mass matrix times ρ, starting from
-        Δτ = ``pseudo_time`` (s) and growing Δτ with the residual decrease (switched evolution
-        relaxation), which tends to Newton's method as Δτ → ∞. Both count toward ``maxiter``.
-
-        Parameters
-        ----------
-        x0 : ndarray, optional
-            Initial state (projected onto the constraints); default zero.
-        tol : float
-            Stop when the reduced residual norm falls below ``tol`` times the norm of the
-            gravity/body-force load (or 1 if there is none).
-        maxiter : int
-            Maximum number of iterations.
-        min_step : float
-            Smallest line-search step before switching to pseudo-time stepping.
-        pseudo_time : float or None
-            Initial pseudo-time step Δτ (s); ``None`` disables the fallback.
-        step_tol, loose_tol : float
-            Increment criterion: when the line search stalls with the residual below
-            ``loose_tol`` and the full Newton correction changes no velocity by more than
-            ``step_tol`` times the largest speed, the iterate is accepted and
-            ``report.criterion`` is set to ``"increment"`` (localised shear bands at the
-            mesh scale can stall the residual norm while the solution no longer moves).
+        ``x0`` (default zero) is projected onto the constraints; ``tol`` applies to the reduced
+        residual norm over the norm of the gravity/body-force load (or 1 if there is none).
 
         Returns
         -------
         x : ndarray
             Converged velocity–pressure vector.
-        report : NewtonReport
+        report : granseg.fem.newton.NewtonReport
         """
-        rep = report if report is not None else NewtonReport()
         x = self.zero_state() if x0 is None else self.project(np.asarray(x0, float))
         self._fr_fz = self._body_force()
         self._gload = asm(LinearForm(lambda v, w: self.rho * self.gravity * v[1]
                                      * w.x[0]), self.ub)
         T = self._T
         scale = np.linalg.norm(T.T[:, : self.nu] @ self._gload)
-        Rf, J = self.residual(x)
-        scale = max(scale, np.linalg.norm(T.T @ self.residual(self.zero_state(), False)[0]),
-                    1e-300)
-        res = np.linalg.norm(T.T @ Rf) / scale
-        rep.record(res, tol)
-        dtau = None  # None: Newton with line search; a number: pseudo-time step (s)
-        mass = None
-        it = 0
-        while it < maxiter:
-            if res < tol:
-                rep.criterion = "residual"
-                return x, rep
-            it += 1
-            if dtau is None:
-                Jr = (T.T @ J @ T).tocsr()
-                dx = T @ solve_sparse(Jr, -(T.T @ Rf))
-                step = 1.0
-                while True:
-                    xn = x + step * dx
-                    Rn, _ = self.residual(xn, want_jacobian=False)
-                    rn = np.linalg.norm(T.T @ Rn) / scale
-                    if np.isfinite(rn) and rn < (1.0 - 1e-4 * step) * res:
-                        break
-                    step *= 0.5
-                    if step < min_step:
-                        break
-                if step < min_step:
-                    rep.steps.append(step)
-                    du = np.max(np.abs(dx[: self.nu]))
-                    umax = float(np.max(np.abs(x[: self.nu])))
-                    rep.last_update = du / umax if umax > 0 else float("inf")
-                    if res < loose_tol and du < step_tol * umax:
-                        # the residual cannot be reduced further along the Newton direction,
-                        # but that correction no longer changes the velocity: converged in the
-                        # increment norm (recorded in the report)
-                        rep.criterion = "increment"
-                        return x, rep
-                    if pseudo_time is None:
-                        raise ConvergenceError(
-                            f"Newton line search failed at residual {res:.3e}; residual "
-                            f"history {format_history(rep.residuals)}"
-                        )
-                    dtau = float(pseudo_time)
-                    mass = asm(_mass_r, self.ub, rho=self.rho)
-                    mass = sp.block_diag([mass, sp.csr_matrix((self.np_, self.np_))]).tocsr()
-                    continue
-                rep.steps.append(step)
-            else:
-                Jr = (T.T @ (J + mass / dtau) @ T).tocsr()
-                xn = x + T @ solve_sparse(Jr, -(T.T @ Rf))
-                Rn, _ = self.residual(xn, want_jacobian=False)
-                rn = np.linalg.norm(T.T @ Rn) / scale
-                if not (np.isfinite(rn) and rn < res):
-                    dtau *= 0.25
-                    rep.steps.append(-dtau)
-                    continue
-                dtau *= float(np.clip(res / rn, 0.5, 5.0))
-                rep.steps.append(dtau)
-            x = xn
-            rep.state = x
-            Rf, J = self.residual(x)
-            res = np.linalg.norm(T.T @ Rf) / scale
-            rep.record(res, tol)
-        if res < tol:
-            return x, rep
-        raise ConvergenceError(
-            f"Newton did not converge in {maxiter} iterations (tol {tol:.1e}); residual history "
-            f"{format_history(rep.residuals)}"
-        )
+        self._scale = max(scale,
+                          np.linalg.norm(T.T @ self.residual(self.zero_state(), False)[0]),
+                          1e-300)
+        return newton(self, x, tol=tol, max_iter=maxiter,
+                      line_search=LineSearch("armijo", min_step=min_step),
+                      pseudo_time=pseudo_time, step_tol=step_tol, loose_tol=loose_tol,
+                      report=report)
+
+    # -- the problem as :func:`granseg.fem.newton.newton` sees it -----------------------------
+    def residual_jacobian(self, x, jacobian=True):
+        return self.residual(x, want_jacobian=jacobian)
+
+    def residual_norm(self, R) -> float:
+        """Norm of the reduced residual over the load scale of :meth:`solve`."""
+        return float(np.linalg.norm(self._T.T @ R) / self._scale)
+
+    def newton_step(self, R, J, shift=None):
+        """Correction in the constrained (rotated, reduced) space, mapped back to full DOFs."""
+        T = self._T
+        A = J if shift is None else J + shift
+        return T @ solve_sparse((T.T @ A @ T).tocsr(), -(T.T @ R))
+
+    def pseudo_mass(self):
+        """Pseudo-time mass matrix: rho times the r-weighted velocity mass, zero for p."""
+        mass = asm(_mass_r, self.ub, rho=self.rho)
+        return sp.block_diag([mass, sp.csr_matrix((self.np_, self.np_))]).tocsr()
 
     # -- diagnostics -----------------------------------------------------------------------
     def flux(self, x, boundary) -> float:
@@ -588,18 +480,3 @@ class AxisymFlow:
         vals = asm(facet_flux, fq, u0=fb.interpolate(u))
         return float(2.0 * np.pi * vals.sum())
 
-
-def solve_sparse(A, b):
-    """Direct sparse solve: PARDISO (pypardiso) if importable, else SuperLU on CSC."""
-    import scipy.sparse.linalg as spla
-
-    try:
-        import pypardiso
-    except ImportError:  # pragma: no cover - pypardiso is part of the locked environment
-        return spla.spsolve(A.tocsc(), b)
-    return pypardiso.spsolve(A.tocsr(), b)
-
-
-def format_history(history) -> str:
-    """Residual history as a short printable list."""
-    return "[" + ", ".join(f"{h:.2e}" for h in history) + "]"

@@ -25,9 +25,10 @@ pressure O(h^2) for smooth solutions). Weak form for test ``(v, q)``:
     R_p = -\\int q \\nabla\\cdot u .
 
 Newton's method linearises every term exactly, including ``d eta / d gamma_dot^2`` and
-``d eta / d p`` (the pressure dependence of the yield stress; without it the iteration stalls),
-with a backtracking line search on a scaled residual norm. Non-convergence raises
-:class:`granseg.errors.ConvergenceError` carrying the residual history.
+``d eta / d p`` (the pressure dependence of the yield stress; without it the iteration stalls);
+the iteration is :func:`granseg.fem.newton.newton` with its ``"least_bad"`` line search on a
+scaled residual norm. Non-convergence raises :class:`granseg.errors.ConvergenceError` carrying the
+residual history.
 
 Optional volumetric source (off by default; results are then bit-identical to the plain
 isochoric problem). :meth:`PlanarFlow.set_volume_source` prescribes ``div u = s(x)`` (s-1) by
@@ -40,9 +41,8 @@ in-plane mean pressure when ``div u != 0`` (for ``div u = 0`` the two forms coin
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
@@ -58,8 +58,9 @@ from skfem import (
 )
 from skfem.helpers import ddot, div, dot, sym_grad
 
-from ..errors import ConvergenceError, ParameterError
-from .axisym import format_history, solve_sparse
+from ..errors import ParameterError
+from .newton import LineSearch, NewtonReport, newton, solve_sparse
+from .rheology import check_positive
 
 
 def vector_dofs(basis, func: Callable) -> np.ndarray:
@@ -141,17 +142,6 @@ def circle_wall(facets, centre=(0.0, 0.0), radius=1.0, omega=0.0, inside=True, *
         return omega * np.array([-(x[1] - c[1]), x[0] - c[0]])
 
     return Wall(np.asarray(facets), normal, velocity, **kw)
-
-
-@dataclass
-class NewtonResult:
-    """Outcome of a Newton solve."""
-
-    u: np.ndarray
-    p: np.ndarray
-    iterations: int
-    history: list = field(default_factory=list)
-    seconds: float = 0.0
 
 
 class PlanarFlow:
@@ -401,8 +391,10 @@ class PlanarFlow:
         return self._ps
 
     def newton(self, u0=None, p0=None, tol=1e-8, max_iter=30, u_scale=1.0, line_search=8,
-               raise_on_failure=True, verbose=False) -> NewtonResult:
-        """Newton iteration with backtracking line search.
+               raise_on_failure=True, verbose=False) -> NewtonReport:
+        """Newton's method (:func:`granseg.fem.newton.newton`) with the ``"least_bad"`` line
+        search of ``line_search`` halvings: each iterate takes the first halving step that
+        lowers the residual, or the least bad trial step.
 
         Parameters
         ----------
@@ -412,74 +404,42 @@ class PlanarFlow:
             Velocity scale (m s-1) of the continuity residual.
         raise_on_failure : bool
             Raise :class:`ConvergenceError` when ``max_iter`` is reached above ``tol``.
+
+        Returns
+        -------
+        NewtonReport
+            With the final velocity ``.u`` and pressure ``.p``.
         """
-        t0 = time.perf_counter()
         u = self.u_dirichlet.copy() if u0 is None else np.asarray(u0, float).copy()
         u[~self.free[: self.nu]] = self.u_dirichlet[~self.free[: self.nu]]
         p = np.zeros(self.np_) if p0 is None else np.asarray(p0, float).copy()
-        R, J = self.residual_and_jacobian(u, p)
+        self._u_scale = u_scale
+        _, rep = newton(self, np.concatenate([u, p]), tol=tol, max_iter=max_iter,
+                        line_search=LineSearch("least_bad", max_halvings=line_search),
+                        raise_on_failure=raise_on_failure, verbose=verbose)
+        return rep
+
+    # -- the problem as :func:`granseg.fem.newton.newton` sees it -----------------------------
+    def residual_jacobian(self, x, jacobian=True):
+        return self.residual_and_jacobian(x[: self.nu], x[self.nu:], jacobian)
+
+    def residual_norm(self, R) -> float:
+        """Scaled residual norm; a problem without a body-force load is scaled by its first
+        residual."""
         if not self.F_scale > 0:
             self.F_scale = max(float(np.linalg.norm(R[: self.nu][self.free[: self.nu]])), 1e-300)
-        res = self._norm(R, u_scale)
-        hist = [res]
-        if not np.isfinite(res):
-            err = ConvergenceError(
-                f"Newton start residual not finite ({res!r}; likely cause: a non-finite initial "
-                f"velocity or pressure); residuals {format_history(hist)}")
-            err.history = hist
-            raise err
-        it = 0
+        return self._norm(R, self._u_scale)
+
+    def newton_step(self, R, J, shift=None):
+        """Correction on the free DOFs (zero on the Dirichlet ones)."""
+        A = J if shift is None else J + shift
         free = self.free
-        while res > tol and it < max_iter:
-            it += 1
-            dx = np.zeros(self.nu + self.np_)
-            Jf = J[free][:, free]
-            dx[free] = -solve_sparse(Jf, R[free])
-            if not np.all(np.isfinite(dx)):
-                err = ConvergenceError(
-                    f"Newton step not finite at iteration {it} (singular or non-finite "
-                    f"Jacobian; likely cause: a non-finite state or a vanishing viscosity); "
-                    f"residuals {format_history(hist)}")
-                err.history = hist
-                raise err
-            step = 1.0
-            best = None
-            for _ in range(line_search + 1):
-                rn = self._norm(self.residual_and_jacobian(
-                    u + step * dx[: self.nu], p + step * dx[self.nu:], jacobian=False)[0],
-                    u_scale)
-                if best is None or rn < best[0]:
-                    best = (rn, step)
-                if rn < res:
-                    break
-                step *= 0.5
-            step = best[1]  # no decrease found: the least bad trial step
-            u, p = u + step * dx[: self.nu], p + step * dx[self.nu:]
-            R, J = self.residual_and_jacobian(u, p)
-            res = self._norm(R, u_scale)
-            hist.append(res)
-            if not np.isfinite(res):
-                err = ConvergenceError(
-                    f"Newton residual not finite at iteration {it} (likely cause: the state "
-                    f"overflowed; try a larger regularisation or viscosity floor); residuals "
-                    f"{format_history(hist)}")
-                err.history = hist
-                raise err
-            if verbose:
-                print(f"  newton {it}: residual {res:.3e} step {step:g}")
-        out = NewtonResult(u, p, it, hist, time.perf_counter() - t0)
-        if res > tol and raise_on_failure:
-            err = ConvergenceError(
-                f"Newton did not reach residual {tol:.1e} in {max_iter} iterations; "
-                f"residuals {format_history(hist)}")
-            err.history = hist
-            err.result = out
-            raise err
-        return out
+        dx = np.zeros(self.nu + self.np_)
+        dx[free] = -solve_sparse(A[free][:, free], R[free])
+        return dx
 
-
-def check_positive(name, value):
-    """Raise :class:`ParameterError` unless ``value > 0``."""
-    if not (np.isfinite(value) and value > 0):
-        raise ParameterError(f"{name} must be > 0, got {value!r}")
-    return float(value)
+    def pseudo_mass(self):
+        """Pseudo-time mass matrix: rho times the velocity mass, zero for p."""
+        rho = self.rho
+        M = asm(BilinearForm(lambda u, v, w: rho * dot(u, v)), self.ubasis)
+        return sp.block_diag([M, sp.csr_matrix((self.np_, self.np_))]).tocsr()

@@ -63,21 +63,31 @@ def friction_coefficient(phi_deg: float, matching: str = "plane_strain") -> floa
     raise ParameterError(f"matching must be one of {MATCHINGS}, got {matching!r}")
 
 
-def positive_part(p, floor: float = 0.0, smoothing: float = 0.0):
+def positive_part(p, floor: float = 0.0, smoothing: float = 0.0, form: str = "root"):
     """``max(p, floor)`` (Pa) and its derivative; smoothed over ``smoothing`` (Pa) if > 0.
 
-    The smooth form ``floor + (q + sqrt(q^2 + s^2)) / 2``, ``q = p - floor``, keeps Newton's method
-    quadratic where the pressure changes sign (free surfaces, contact lines).
+    The smooth forms keep Newton's method quadratic where the pressure changes sign (free
+    surfaces, contact lines, the orifice), with ``q = p - floor`` and ``s = smoothing``:
+    ``form="root"``, ``floor + (q + sqrt(q^2 + s^2)) / 2`` (the drum's rheology and wall law),
+    within ``s / 2`` of the sharp value; ``form="softplus"``, ``floor + s ln(1 + e^(q/s))`` (the
+    hoppers' pressure in the viscosity and the wall friction), within ``s ln 2``.
     """
     q = np.asarray(p, float) - floor
     if smoothing > 0.0:
+        if form == "softplus":
+            z = q / smoothing
+            return floor + smoothing * np.logaddexp(0.0, z), 0.5 * (1.0 + np.tanh(0.5 * z))
+        if form != "root":
+            raise ParameterError(f"positive part form must be 'root' or 'softplus', got {form!r}")
         root = np.sqrt(q**2 + smoothing**2)
         return floor + 0.5 * (q + root), 0.5 * (1.0 + q / root)
     active = q > 0
     return np.where(active, q, 0.0) + floor, active.astype(float)
 
 
-def _positive(name: str, value: float, allow_zero: bool = False) -> float:
+def check_positive(name: str, value: float, allow_zero: bool = False) -> float:
+    """``value`` as a float; :class:`ParameterError` unless it is finite and > 0 (>= 0 with
+    ``allow_zero``)."""
     value = float(value)
     ok = value >= 0.0 if allow_zero else value > 0.0
     if not (ok and np.isfinite(value)):
@@ -123,14 +133,14 @@ class DruckerPrager:
 
     def __post_init__(self):
         friction_coefficient(self.friction_angle, self.matching)
-        _positive("cohesion", self.cohesion, allow_zero=True)
-        _positive("density", self.density)
-        _positive("regularisation", self.regularisation)
-        _positive("viscosity_min", self.viscosity_min, allow_zero=True)
+        check_positive("cohesion", self.cohesion, allow_zero=True)
+        check_positive("density", self.density)
+        check_positive("regularisation", self.regularisation)
+        check_positive("viscosity_min", self.viscosity_min, allow_zero=True)
         if not self.viscosity_max > 0:
             raise ParameterError(f"viscosity_max must be > 0, got {self.viscosity_max!r}")
-        _positive("pressure_floor", self.pressure_floor, allow_zero=True)
-        _positive("pressure_smoothing", self.pressure_smoothing, allow_zero=True)
+        check_positive("pressure_floor", self.pressure_floor, allow_zero=True)
+        check_positive("pressure_smoothing", self.pressure_smoothing, allow_zero=True)
 
     name = "drucker_prager"
 
@@ -234,8 +244,8 @@ class MuI:
         friction_coefficient(self.friction_angle, self.matching)
         for k in ("particle_diameter", "particle_density", "delta_mu", "inertial_number_0",
                   "density", "regularisation", "pressure_floor"):
-            _positive(k, getattr(self, k))
-        _positive("viscosity_min", self.viscosity_min, allow_zero=True)
+            check_positive(k, getattr(self, k))
+        check_positive("viscosity_min", self.viscosity_min, allow_zero=True)
         if self.cohesion != 0.0:
             raise ParameterError(f"mu(I) is cohesionless here; cohesion={self.cohesion!r}")
 

@@ -13,6 +13,7 @@ from ...progress import report
 from .. import export
 from ..forms import PlanarFlow, circle_wall, vector_dofs
 from ..mesh import DrumMesh, drum_section
+from ..newton import continuation_levels
 from .params import DrumParameters
 from .surface import _normals, _redistribute, _restore_area, initial_surface, lithostatic_pressure
 
@@ -277,12 +278,8 @@ def solve_drum(params: DrumParameters | None = None, verbose: bool = False,
         return r
 
     # continuation on the initial surface: lambda down with a large eta_min, then eta_min down
-    lams = [params.regularisation_start]
-    while lams[-1] > params.regularisation * 1.0001:
-        lams.append(max(lams[-1] / np.sqrt(10.0), params.regularisation))
-    etas = [params.viscosity_min_start]
-    while etas[-1] > params.viscosity_min * 1.0001:
-        etas.append(max(etas[-1] / np.sqrt(10.0), params.viscosity_min))
+    lams = continuation_levels(params.regularisation_start, params.regularisation, np.sqrt(10.0))
+    etas = continuation_levels(params.viscosity_min_start, params.viscosity_min, np.sqrt(10.0))
     drum, problem = _build(params, surface, lams[0])
     u, p = _initial_state(params, drum, problem)
     schedule = [(lam, etas[0]) for lam in lams] + [(lams[-1], e) for e in etas[1:]]

@@ -9,10 +9,11 @@ import numpy as np
 from ...errors import ConvergenceError
 from ...progress import members, report
 from .. import export
-from ..axisym import AxisymFlow, NewtonReport
+from ..axisym import AxisymFlow
 from ..hopper_mesh import (
     hopper_mesh,
 )
+from ..newton import NewtonReport, continuation_levels
 from .config import HopperConfig
 
 
@@ -27,14 +28,6 @@ def _flow(cfg: HopperConfig, mesh, lam=None, closed=False) -> AxisymFlow:
                       walls=walls, friction={"wall": cfg.wall_friction},
                       friction_eps=eps, inertia=True,
                       pressure_smoothing=cfg.pressure_smoothing)
-
-
-def _continuation_levels(lam_final: float) -> list[float]:
-    levels = [1.0]
-    while levels[-1] / 2.0 > lam_final * 1.0001:
-        levels.append(levels[-1] / 2.0)
-    levels.append(lam_final)
-    return [lv for lv in levels if lv >= lam_final]
 
 
 def solve_stage(cfg: HopperConfig, mesh, x0=None, *, closed=False, history=None,
@@ -68,7 +61,7 @@ def solve_stage(cfg: HopperConfig, mesh, x0=None, *, closed=False, history=None,
     except ConvergenceError as exc:
         failures.append(str(exc))
     x = x0
-    levels = _continuation_levels(cfg.regularisation)
+    levels = continuation_levels(1.0, cfg.regularisation, 2.0)
     lam_ok = None
     refinements = done = 0
     while levels:
