@@ -82,7 +82,7 @@ def coarse_drum(tmp_path_factory):
 
 def test_restore_drum_reproduces_the_stored_state(coarse_drum):
     sol, tmp = coarse_drum
-    back = el.restore_drum(tmp / "native.vtu", tmp / "summary.json")
+    back = fd.restore_drum(tmp / "native.vtu", tmp / "summary.json")
     assert back.drum.elements == sol.drum.elements
     np.testing.assert_allclose(back.drum.mesh.p, sol.drum.mesh.p, atol=0)
     np.testing.assert_array_equal(back.drum.surface_vertices, sol.drum.surface_vertices)

@@ -41,8 +41,9 @@ Definitions of the reported figures:
   excluded (the contact lines are velocity singularities of a rotating wall).
 
 Public API: :class:`DrumParameters`, :func:`solve_drum` -> :class:`DrumSolution`,
-:func:`summary`, :func:`write_outputs`, :func:`surface_profile`, :func:`figure4_data`; the mesh
-study of Table 1 is :func:`granseg.studies.mesh_convergence.drum_mesh_study`.
+:func:`summary`, :func:`write_outputs`, :func:`restore_drum` (a stored run read back),
+:func:`surface_profile`, :func:`figure4_data`; the mesh study of Table 1 is
+:func:`granseg.studies.mesh_convergence.drum_mesh_study`.
 """
 
 from __future__ import annotations
@@ -66,6 +67,7 @@ from .params import (  # noqa: F401
     DrumParameters,
     params_from_config,
 )
+from .restore import restore_drum  # noqa: F401
 from .solve import (  # noqa: F401
     DrumSolution,
     flow_problem,
