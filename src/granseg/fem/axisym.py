@@ -186,8 +186,8 @@ class AxisymFlow:
     mesh : skfem.MeshTri
         Meridian section, r = mesh.p[0] ≥ 0, z = mesh.p[1]; ``mesh.boundaries`` names facets.
     rheology : object
-        A rheology of :mod:`granseg.fem.rheology` (``.viscosity(gamma2, p)``) or a callable
-        ``(gamma2, p) -> (eta, d eta/d gamma2, d eta/d p)`` in Pa s (e.g. :class:`Newtonian`).
+        A rheology of :mod:`granseg.fem.rheology`: ``.viscosity(gamma2, p) -> (eta,
+        d eta/d gamma2, d eta/d p)`` in Pa s (e.g. ``Newtonian`` for verification).
     rho : float
         Density (kg/m³); multiplies gravity and, if ``inertia``, the convective term.
     gravity : float
@@ -381,9 +381,8 @@ class AxisymFlow:
         r = self.ub.global_coordinates()[0]
         Du = strain(uf, r)
         g2 = 2.0 * ddot(Du, Du)
-        visc = getattr(self.rheology, "viscosity", self.rheology)
         ps, dps = self.smooth_pressure(pq)
-        eta, de, dp = visc(g2, ps)
+        eta, de, dp = self.rheology.viscosity(g2, ps)
         return uf, pq, g2, eta, de, dp * dps
 
     def residual(self, x, want_jacobian=True):

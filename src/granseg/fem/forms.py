@@ -15,7 +15,8 @@ material, ``s = (u - u_wall).t`` the slip and ``p_n`` the wall pressure (the sol
 at 0, or a given value).
 
 Discretisation: Taylor–Hood P2/P1 on triangles (inf-sup stable; velocity error O(h^3) in L2 and
-pressure O(h^2) for smooth solutions). Weak form for test ``(v, q)``:
+pressure O(h^2) for smooth solutions). Weak form for test ``(v, q)`` (each term a form defined
+once at module level, its coefficients passed at assembly, as in :mod:`granseg.fem.axisym`):
 
 .. math::
 
@@ -88,6 +89,92 @@ def _dev(A):
 def _ugrad_u(gu, u):
     """(u . grad) u with ``gu[i, j] = d u_i / d x_j``."""
     return np.einsum("ij...,j...->i...", gu, u)
+
+
+# --------------------------------------------------------------------------------------------
+# weak forms (plane measure dx dy); scalars and switches come in as form parameters
+# --------------------------------------------------------------------------------------------
+
+
+@BilinearForm
+def divergence(u, q, w):
+    """-int q div u."""
+    return -div(u) * q
+
+
+@LinearForm
+def gravity_load(v, w):
+    """int rho g . v."""
+    return w.rho * (w.g0 * v[0] + w.g1 * v[1])
+
+
+@BilinearForm
+def pressure_mass(p, q, w):
+    """int p q."""
+    return p * q
+
+
+@BilinearForm
+def velocity_mass(u, v, w):
+    """int rho u . v."""
+    return w.rho * dot(u, v)
+
+
+@LinearForm
+def source_load(q, w):
+    """int s q."""
+    return w.s * q
+
+
+@LinearForm
+def unit_load(q, w):
+    """int q."""
+    return q
+
+
+@LinearForm
+def momentum_residual(v, w):
+    """int 2 eta D(u0):D(v) - p0 div v [+ rho ((grad u0) u0) . v]."""
+    out = 2.0 * w.eta * ddot(w.Du, sym_grad(v)) - w.p * div(v)
+    if w.inertia:
+        out = out + w.rho * dot(_ugrad_u(w.uu.grad, np.asarray(w.uu)), v)
+    return out
+
+
+@BilinearForm
+def momentum_jacobian(du, v, w):
+    """Newton part in u: viscous (with d eta / d gamma_dot^2) and convective terms."""
+    Dv = sym_grad(v)
+    Ddu = _dev(sym_grad(du)) if w.deviatoric else sym_grad(du)
+    out = 2.0 * w.eta * ddot(Ddu, Dv) + 8.0 * w.eg2 * ddot(w.Du, Ddu) * ddot(w.Du, Dv)
+    if w.inertia:
+        out = out + w.rho * dot(_ugrad_u(w.uu.grad, np.asarray(du))
+                                + _ugrad_u(du.grad, np.asarray(w.uu)), v)
+    return out
+
+
+@BilinearForm
+def viscosity_pressure_jacobian(dp, v, w):
+    """Newton part in p: int 2 (d eta / d p) dp D(u0):D(v)."""
+    return 2.0 * w.ep * dp * ddot(w.Du, sym_grad(v))
+
+
+@LinearForm
+def wall_residual(v, w):
+    """int_wall kappa (u.n)(v.n) + T (v.t)."""
+    return w.kappa * w.un * dot(v, w.n) + w.T * dot(v, w.t)
+
+
+@BilinearForm
+def wall_jacobian(du, v, w):
+    """int_wall kappa (du.n)(v.n) + dT/ds (du.t)(v.t)."""
+    return w.kappa * dot(du, w.n) * dot(v, w.n) + w.Ts * dot(du, w.t) * dot(v, w.t)
+
+
+@BilinearForm
+def wall_pressure_jacobian(dp, v, w):
+    """int_wall dT/dp dp (v.t)."""
+    return w.Tp * dp * dot(v, w.t)
 
 
 @dataclass
@@ -193,15 +280,15 @@ class PlanarFlow:
         self._wb = [(FacetBasis(mesh, self.ubasis.elem, facets=w.facets, intorder=intorder),
                      FacetBasis(mesh, self.pbasis.elem, facets=w.facets, intorder=intorder))
                     for w in self.walls]
-        self.B = asm(BilinearForm(lambda u, q, w: -div(u) * q), self.ubasis, self.pbasis)
+        self.B = asm(divergence, self.ubasis, self.pbasis)
         rho, g = self.rho, self.g
         fb = body_force
-        self.F = asm(LinearForm(lambda v, w: rho * (g[0] * v[0] + g[1] * v[1])), self.ubasis)
+        self.F = asm(gravity_load, self.ubasis, rho=rho, g0=g[0], g1=g[1])
         if fb is not None:
             self.F = self.F + asm(LinearForm(lambda v, w: dot(fb(w.x), v)), self.ubasis)
         self.M_p = None
         if pressure_gauge:
-            self.M_p = 1e-10 * asm(BilinearForm(lambda p, q, w: p * q), self.pbasis)
+            self.M_p = 1e-10 * asm(pressure_mass, self.pbasis)
         n = self.nu + self.np_
         self.free = np.ones(n, bool)
         self.u_dirichlet = np.zeros(self.nu)
@@ -222,8 +309,7 @@ class PlanarFlow:
         self.dt = None if dt is None else check_positive("dt", dt)
         self.u_old = None if u_old is None else np.asarray(u_old, float)
         if self.dt is not None and self._M is None:
-            rho = self.rho
-            self._M = asm(BilinearForm(lambda u, v, w: rho * dot(u, v)), self.ubasis)
+            self._M = asm(velocity_mass, self.ubasis, rho=self.rho)
 
     def set_volume_source(self, s):
         """Prescribe ``div u = s`` (s-1) in the continuity equation; ``None`` removes it.
@@ -251,7 +337,7 @@ class PlanarFlow:
                                  f"got {s.shape}")
         if not np.all(np.isfinite(s)):
             raise ParameterError("volume source must be finite")
-        self.S = asm(LinearForm(lambda q, w: w.s * q), self.pbasis, s=s)
+        self.S = asm(source_load, self.pbasis, s=s)
         return float(np.sum(self.S))
 
     # ------------------------------------------------------------------ fields
@@ -276,15 +362,8 @@ class PlanarFlow:
         """Residual vector ``R`` (momentum then continuity) and Newton Jacobian ``J``."""
         f = self.fields(u, p)
         rho, inertia = self.rho, self.inertia
-
-        @LinearForm
-        def r_u(v, w):
-            out = 2.0 * w.eta * ddot(w.Du, sym_grad(v)) - w.p * div(v)
-            if inertia:
-                out = out + rho * dot(_ugrad_u(w.uu.grad, np.asarray(w.uu)), v)
-            return out
-
-        ru = asm(r_u, self.ubasis, uu=f["uu"], Du=f["Du"], p=f["p"], eta=f["eta"]) - self.F
+        ru = asm(momentum_residual, self.ubasis, uu=f["uu"], Du=f["Du"], p=f["p"],
+                 eta=f["eta"], rho=rho, inertia=inertia) - self.F
         if self.dt is not None:
             ru = ru + self._M @ (u - self.u_old) / self.dt
         rp = self.B @ u
@@ -294,27 +373,12 @@ class PlanarFlow:
             rp = rp + self.M_p @ p
         J = None
         if jacobian:
-
-            dev = _dev if self.deviatoric else (lambda A: A)
-
-            @BilinearForm
-            def j_uu(du, v, w):
-                Dv = sym_grad(v)
-                Ddu = dev(sym_grad(du))
-                out = 2.0 * w.eta * ddot(Ddu, Dv) + 8.0 * w.eg2 * ddot(w.Du, Ddu) * ddot(w.Du, Dv)
-                if inertia:
-                    out = out + rho * dot(_ugrad_u(w.uu.grad, np.asarray(du))
-                                          + _ugrad_u(du.grad, np.asarray(w.uu)), v)
-                return out
-
-            @BilinearForm
-            def j_up(dp, v, w):
-                return 2.0 * w.ep * dp * ddot(w.Du, sym_grad(v))
-
-            Auu = asm(j_uu, self.ubasis, uu=f["uu"], Du=f["Du"], eta=f["eta"], eg2=f["eg2"])
+            Auu = asm(momentum_jacobian, self.ubasis, uu=f["uu"], Du=f["Du"], eta=f["eta"],
+                      eg2=f["eg2"], rho=rho, inertia=inertia, deviatoric=self.deviatoric)
             if self.dt is not None:
                 Auu = Auu + self._M / self.dt
-            Aup = asm(j_up, self.pbasis, self.ubasis, Du=f["Du"], ep=f["ep"]) + self.B.T
+            Aup = asm(viscosity_pressure_jacobian, self.pbasis, self.ubasis, Du=f["Du"],
+                      ep=f["ep"]) + self.B.T
         for wall, (fu, fp) in zip(self.walls, self._wb, strict=True):
             wr, wj = self._wall_terms(wall, fu, fp, u, p, jacobian)
             ru = ru + wr
@@ -353,26 +417,13 @@ class PlanarFlow:
                                       wall.pressure_smoothing)
         un = dot(np.asarray(uu) - uw, n)
 
-        @LinearForm
-        def r(v, w):
-            return kappa * w.un * dot(v, w.n) + w.T * dot(v, w.t)
-
-        res = asm(r, fu, un=un, n=n, t=t, T=T)
+        res = asm(wall_residual, fu, un=un, n=n, t=t, T=T, kappa=kappa)
         if not jacobian:
             return res, None
 
-        @BilinearForm
-        def juu(du, v, w):
-            return kappa * dot(du, w.n) * dot(v, w.n) + w.Ts * dot(du, w.t) * dot(v, w.t)
-
-        Juu = asm(juu, fu, n=n, t=t, Ts=Ts)
+        Juu = asm(wall_jacobian, fu, n=n, t=t, Ts=Ts, kappa=kappa)
         if from_p and wall.normal_stress is None:
-
-            @BilinearForm
-            def jup(dp, v, w):
-                return w.Tp * dp * dot(v, w.t)
-
-            Jup = asm(jup, fp, fu, t=t, Tp=Tp)
+            Jup = asm(wall_pressure_jacobian, fp, fu, t=t, Tp=Tp)
         else:
             Jup = sp.csr_matrix((self.nu, self.np_))
         return res, (Juu, Jup)
@@ -386,7 +437,7 @@ class PlanarFlow:
 
     def _p_scale(self):
         if not hasattr(self, "_ps"):
-            ones = asm(LinearForm(lambda q, w: q), self.pbasis)
+            ones = asm(unit_load, self.pbasis)
             self._ps = max(float(np.linalg.norm(ones)), 1e-300)
         return self._ps
 
@@ -440,6 +491,5 @@ class PlanarFlow:
 
     def pseudo_mass(self):
         """Pseudo-time mass matrix: rho times the velocity mass, zero for p."""
-        rho = self.rho
-        M = asm(BilinearForm(lambda u, v, w: rho * dot(u, v)), self.ubasis)
+        M = asm(velocity_mass, self.ubasis, rho=self.rho)
         return sp.block_diag([M, sp.csr_matrix((self.np_, self.np_))]).tocsr()
