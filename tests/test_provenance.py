@@ -150,9 +150,12 @@ def modules(script):
 
 
 def test_the_lists_the_rules_used_to_keep_by_hand_missed_these():
-    # the drum solve runs fem.axisym through fem.forms; metadata writes every attribute
-    assert {"granseg.fem.axisym", "granseg.fem.forms", "granseg.metadata"} <= modules(
+    # the drum solve runs fem.newton (the shared Newton driver and sparse solve) through
+    # fem.forms, and no longer the axisymmetric forms; metadata writes every attribute
+    assert {"granseg.fem.newton", "granseg.fem.forms", "granseg.metadata"} <= modules(
         "solve_flow.py")
+    assert "granseg.fem.axisym" not in modules("solve_flow.py")
+    assert "granseg.fem.newton" in modules("solve_hopper_flow.py")
     assert "granseg.fem.hopper" not in modules("solve_flow.py")
     assert "granseg.hopper_ads" in modules("calibrate_percolation_length.py")
     assert "granseg.hopper_ads" not in modules("plot_figure_09.py")  # it plots a JSON only
