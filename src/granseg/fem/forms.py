@@ -15,7 +15,8 @@ material, ``s = (u - u_wall).t`` the slip and ``p_n`` the wall pressure (the sol
 at 0, or a given value).
 
 Discretisation: Taylor–Hood P2/P1 on triangles (inf-sup stable; velocity error O(h^3) in L2 and
-pressure O(h^2) for smooth solutions). Weak form for test ``(v, q)``:
+pressure O(h^2) for smooth solutions). Weak form for test ``(v, q)`` (each term a form defined
+once at module level, its coefficients passed at assembly, as in :mod:`granseg.fem.axisym`):
 
 .. math::
 
@@ -25,9 +26,10 @@ pressure O(h^2) for smooth solutions). Weak form for test ``(v, q)``:
     R_p = -\\int q \\nabla\\cdot u .
 
 Newton's method linearises every term exactly, including ``d eta / d gamma_dot^2`` and
-``d eta / d p`` (the pressure dependence of the yield stress; without it the iteration stalls),
-with a backtracking line search on a scaled residual norm. Non-convergence raises
-:class:`granseg.errors.ConvergenceError` carrying the residual history.
+``d eta / d p`` (the pressure dependence of the yield stress; without it the iteration stalls);
+the iteration is :func:`granseg.fem.newton.newton` with its ``"least_bad"`` line search on a
+scaled residual norm. Non-convergence raises :class:`granseg.errors.ConvergenceError` carrying the
+residual history.
 
 Optional volumetric source (off by default; results are then bit-identical to the plain
 isochoric problem). :meth:`PlanarFlow.set_volume_source` prescribes ``div u = s(x)`` (s-1) by
@@ -40,9 +42,8 @@ in-plane mean pressure when ``div u != 0`` (for ``div u = 0`` the two forms coin
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
@@ -58,8 +59,9 @@ from skfem import (
 )
 from skfem.helpers import ddot, div, dot, sym_grad
 
-from ..errors import ConvergenceError, ParameterError
-from .axisym import format_history, solve_sparse
+from ..errors import ParameterError
+from .newton import LineSearch, NewtonReport, newton, solve_sparse
+from .rheology import check_positive
 
 
 def vector_dofs(basis, func: Callable) -> np.ndarray:
@@ -87,6 +89,92 @@ def _dev(A):
 def _ugrad_u(gu, u):
     """(u . grad) u with ``gu[i, j] = d u_i / d x_j``."""
     return np.einsum("ij...,j...->i...", gu, u)
+
+
+# --------------------------------------------------------------------------------------------
+# weak forms (plane measure dx dy); scalars and switches come in as form parameters
+# --------------------------------------------------------------------------------------------
+
+
+@BilinearForm
+def divergence(u, q, w):
+    """-int q div u."""
+    return -div(u) * q
+
+
+@LinearForm
+def gravity_load(v, w):
+    """int rho g . v."""
+    return w.rho * (w.g0 * v[0] + w.g1 * v[1])
+
+
+@BilinearForm
+def pressure_mass(p, q, w):
+    """int p q."""
+    return p * q
+
+
+@BilinearForm
+def velocity_mass(u, v, w):
+    """int rho u . v."""
+    return w.rho * dot(u, v)
+
+
+@LinearForm
+def source_load(q, w):
+    """int s q."""
+    return w.s * q
+
+
+@LinearForm
+def unit_load(q, w):
+    """int q."""
+    return q
+
+
+@LinearForm
+def momentum_residual(v, w):
+    """int 2 eta D(u0):D(v) - p0 div v [+ rho ((grad u0) u0) . v]."""
+    out = 2.0 * w.eta * ddot(w.Du, sym_grad(v)) - w.p * div(v)
+    if w.inertia:
+        out = out + w.rho * dot(_ugrad_u(w.uu.grad, np.asarray(w.uu)), v)
+    return out
+
+
+@BilinearForm
+def momentum_jacobian(du, v, w):
+    """Newton part in u: viscous (with d eta / d gamma_dot^2) and convective terms."""
+    Dv = sym_grad(v)
+    Ddu = _dev(sym_grad(du)) if w.deviatoric else sym_grad(du)
+    out = 2.0 * w.eta * ddot(Ddu, Dv) + 8.0 * w.eg2 * ddot(w.Du, Ddu) * ddot(w.Du, Dv)
+    if w.inertia:
+        out = out + w.rho * dot(_ugrad_u(w.uu.grad, np.asarray(du))
+                                + _ugrad_u(du.grad, np.asarray(w.uu)), v)
+    return out
+
+
+@BilinearForm
+def viscosity_pressure_jacobian(dp, v, w):
+    """Newton part in p: int 2 (d eta / d p) dp D(u0):D(v)."""
+    return 2.0 * w.ep * dp * ddot(w.Du, sym_grad(v))
+
+
+@LinearForm
+def wall_residual(v, w):
+    """int_wall kappa (u.n)(v.n) + T (v.t)."""
+    return w.kappa * w.un * dot(v, w.n) + w.T * dot(v, w.t)
+
+
+@BilinearForm
+def wall_jacobian(du, v, w):
+    """int_wall kappa (du.n)(v.n) + dT/ds (du.t)(v.t)."""
+    return w.kappa * dot(du, w.n) * dot(v, w.n) + w.Ts * dot(du, w.t) * dot(v, w.t)
+
+
+@BilinearForm
+def wall_pressure_jacobian(dp, v, w):
+    """int_wall dT/dp dp (v.t)."""
+    return w.Tp * dp * dot(v, w.t)
 
 
 @dataclass
@@ -143,17 +231,6 @@ def circle_wall(facets, centre=(0.0, 0.0), radius=1.0, omega=0.0, inside=True, *
     return Wall(np.asarray(facets), normal, velocity, **kw)
 
 
-@dataclass
-class NewtonResult:
-    """Outcome of a Newton solve."""
-
-    u: np.ndarray
-    p: np.ndarray
-    iterations: int
-    history: list = field(default_factory=list)
-    seconds: float = 0.0
-
-
 class PlanarFlow:
     """Steady planar Taylor–Hood flow problem with a (possibly nonlinear) rheology.
 
@@ -203,15 +280,15 @@ class PlanarFlow:
         self._wb = [(FacetBasis(mesh, self.ubasis.elem, facets=w.facets, intorder=intorder),
                      FacetBasis(mesh, self.pbasis.elem, facets=w.facets, intorder=intorder))
                     for w in self.walls]
-        self.B = asm(BilinearForm(lambda u, q, w: -div(u) * q), self.ubasis, self.pbasis)
+        self.B = asm(divergence, self.ubasis, self.pbasis)
         rho, g = self.rho, self.g
         fb = body_force
-        self.F = asm(LinearForm(lambda v, w: rho * (g[0] * v[0] + g[1] * v[1])), self.ubasis)
+        self.F = asm(gravity_load, self.ubasis, rho=rho, g0=g[0], g1=g[1])
         if fb is not None:
             self.F = self.F + asm(LinearForm(lambda v, w: dot(fb(w.x), v)), self.ubasis)
         self.M_p = None
         if pressure_gauge:
-            self.M_p = 1e-10 * asm(BilinearForm(lambda p, q, w: p * q), self.pbasis)
+            self.M_p = 1e-10 * asm(pressure_mass, self.pbasis)
         n = self.nu + self.np_
         self.free = np.ones(n, bool)
         self.u_dirichlet = np.zeros(self.nu)
@@ -232,8 +309,7 @@ class PlanarFlow:
         self.dt = None if dt is None else check_positive("dt", dt)
         self.u_old = None if u_old is None else np.asarray(u_old, float)
         if self.dt is not None and self._M is None:
-            rho = self.rho
-            self._M = asm(BilinearForm(lambda u, v, w: rho * dot(u, v)), self.ubasis)
+            self._M = asm(velocity_mass, self.ubasis, rho=self.rho)
 
     def set_volume_source(self, s):
         """Prescribe ``div u = s`` (s-1) in the continuity equation; ``None`` removes it.
@@ -261,7 +337,7 @@ class PlanarFlow:
                                  f"got {s.shape}")
         if not np.all(np.isfinite(s)):
             raise ParameterError("volume source must be finite")
-        self.S = asm(LinearForm(lambda q, w: w.s * q), self.pbasis, s=s)
+        self.S = asm(source_load, self.pbasis, s=s)
         return float(np.sum(self.S))
 
     # ------------------------------------------------------------------ fields
@@ -286,15 +362,8 @@ class PlanarFlow:
         """Residual vector ``R`` (momentum then continuity) and Newton Jacobian ``J``."""
         f = self.fields(u, p)
         rho, inertia = self.rho, self.inertia
-
-        @LinearForm
-        def r_u(v, w):
-            out = 2.0 * w.eta * ddot(w.Du, sym_grad(v)) - w.p * div(v)
-            if inertia:
-                out = out + rho * dot(_ugrad_u(w.uu.grad, np.asarray(w.uu)), v)
-            return out
-
-        ru = asm(r_u, self.ubasis, uu=f["uu"], Du=f["Du"], p=f["p"], eta=f["eta"]) - self.F
+        ru = asm(momentum_residual, self.ubasis, uu=f["uu"], Du=f["Du"], p=f["p"],
+                 eta=f["eta"], rho=rho, inertia=inertia) - self.F
         if self.dt is not None:
             ru = ru + self._M @ (u - self.u_old) / self.dt
         rp = self.B @ u
@@ -304,27 +373,12 @@ class PlanarFlow:
             rp = rp + self.M_p @ p
         J = None
         if jacobian:
-
-            dev = _dev if self.deviatoric else (lambda A: A)
-
-            @BilinearForm
-            def j_uu(du, v, w):
-                Dv = sym_grad(v)
-                Ddu = dev(sym_grad(du))
-                out = 2.0 * w.eta * ddot(Ddu, Dv) + 8.0 * w.eg2 * ddot(w.Du, Ddu) * ddot(w.Du, Dv)
-                if inertia:
-                    out = out + rho * dot(_ugrad_u(w.uu.grad, np.asarray(du))
-                                          + _ugrad_u(du.grad, np.asarray(w.uu)), v)
-                return out
-
-            @BilinearForm
-            def j_up(dp, v, w):
-                return 2.0 * w.ep * dp * ddot(w.Du, sym_grad(v))
-
-            Auu = asm(j_uu, self.ubasis, uu=f["uu"], Du=f["Du"], eta=f["eta"], eg2=f["eg2"])
+            Auu = asm(momentum_jacobian, self.ubasis, uu=f["uu"], Du=f["Du"], eta=f["eta"],
+                      eg2=f["eg2"], rho=rho, inertia=inertia, deviatoric=self.deviatoric)
             if self.dt is not None:
                 Auu = Auu + self._M / self.dt
-            Aup = asm(j_up, self.pbasis, self.ubasis, Du=f["Du"], ep=f["ep"]) + self.B.T
+            Aup = asm(viscosity_pressure_jacobian, self.pbasis, self.ubasis, Du=f["Du"],
+                      ep=f["ep"]) + self.B.T
         for wall, (fu, fp) in zip(self.walls, self._wb, strict=True):
             wr, wj = self._wall_terms(wall, fu, fp, u, p, jacobian)
             ru = ru + wr
@@ -363,26 +417,13 @@ class PlanarFlow:
                                       wall.pressure_smoothing)
         un = dot(np.asarray(uu) - uw, n)
 
-        @LinearForm
-        def r(v, w):
-            return kappa * w.un * dot(v, w.n) + w.T * dot(v, w.t)
-
-        res = asm(r, fu, un=un, n=n, t=t, T=T)
+        res = asm(wall_residual, fu, un=un, n=n, t=t, T=T, kappa=kappa)
         if not jacobian:
             return res, None
 
-        @BilinearForm
-        def juu(du, v, w):
-            return kappa * dot(du, w.n) * dot(v, w.n) + w.Ts * dot(du, w.t) * dot(v, w.t)
-
-        Juu = asm(juu, fu, n=n, t=t, Ts=Ts)
+        Juu = asm(wall_jacobian, fu, n=n, t=t, Ts=Ts, kappa=kappa)
         if from_p and wall.normal_stress is None:
-
-            @BilinearForm
-            def jup(dp, v, w):
-                return w.Tp * dp * dot(v, w.t)
-
-            Jup = asm(jup, fp, fu, t=t, Tp=Tp)
+            Jup = asm(wall_pressure_jacobian, fp, fu, t=t, Tp=Tp)
         else:
             Jup = sp.csr_matrix((self.nu, self.np_))
         return res, (Juu, Jup)
@@ -396,13 +437,15 @@ class PlanarFlow:
 
     def _p_scale(self):
         if not hasattr(self, "_ps"):
-            ones = asm(LinearForm(lambda q, w: q), self.pbasis)
+            ones = asm(unit_load, self.pbasis)
             self._ps = max(float(np.linalg.norm(ones)), 1e-300)
         return self._ps
 
     def newton(self, u0=None, p0=None, tol=1e-8, max_iter=30, u_scale=1.0, line_search=8,
-               raise_on_failure=True, verbose=False) -> NewtonResult:
-        """Newton iteration with backtracking line search.
+               raise_on_failure=True, verbose=False) -> NewtonReport:
+        """Newton's method (:func:`granseg.fem.newton.newton`) with the ``"least_bad"`` line
+        search of ``line_search`` halvings: each iterate takes the first halving step that
+        lowers the residual, or the least bad trial step.
 
         Parameters
         ----------
@@ -412,74 +455,41 @@ class PlanarFlow:
             Velocity scale (m s-1) of the continuity residual.
         raise_on_failure : bool
             Raise :class:`ConvergenceError` when ``max_iter`` is reached above ``tol``.
+
+        Returns
+        -------
+        NewtonReport
+            With the final velocity ``.u`` and pressure ``.p``.
         """
-        t0 = time.perf_counter()
         u = self.u_dirichlet.copy() if u0 is None else np.asarray(u0, float).copy()
         u[~self.free[: self.nu]] = self.u_dirichlet[~self.free[: self.nu]]
         p = np.zeros(self.np_) if p0 is None else np.asarray(p0, float).copy()
-        R, J = self.residual_and_jacobian(u, p)
+        self._u_scale = u_scale
+        _, rep = newton(self, np.concatenate([u, p]), tol=tol, max_iter=max_iter,
+                        line_search=LineSearch("least_bad", max_halvings=line_search),
+                        raise_on_failure=raise_on_failure, verbose=verbose)
+        return rep
+
+    # -- the problem as :func:`granseg.fem.newton.newton` sees it -----------------------------
+    def residual_jacobian(self, x, jacobian=True):
+        return self.residual_and_jacobian(x[: self.nu], x[self.nu:], jacobian)
+
+    def residual_norm(self, R) -> float:
+        """Scaled residual norm; a problem without a body-force load is scaled by its first
+        residual."""
         if not self.F_scale > 0:
             self.F_scale = max(float(np.linalg.norm(R[: self.nu][self.free[: self.nu]])), 1e-300)
-        res = self._norm(R, u_scale)
-        hist = [res]
-        if not np.isfinite(res):
-            err = ConvergenceError(
-                f"Newton start residual not finite ({res!r}; likely cause: a non-finite initial "
-                f"velocity or pressure); residuals {format_history(hist)}")
-            err.history = hist
-            raise err
-        it = 0
+        return self._norm(R, self._u_scale)
+
+    def newton_step(self, R, J, shift=None):
+        """Correction on the free DOFs (zero on the Dirichlet ones)."""
+        A = J if shift is None else J + shift
         free = self.free
-        while res > tol and it < max_iter:
-            it += 1
-            dx = np.zeros(self.nu + self.np_)
-            Jf = J[free][:, free]
-            dx[free] = -solve_sparse(Jf, R[free])
-            if not np.all(np.isfinite(dx)):
-                err = ConvergenceError(
-                    f"Newton step not finite at iteration {it} (singular or non-finite "
-                    f"Jacobian; likely cause: a non-finite state or a vanishing viscosity); "
-                    f"residuals {format_history(hist)}")
-                err.history = hist
-                raise err
-            step = 1.0
-            best = None
-            for _ in range(line_search + 1):
-                rn = self._norm(self.residual_and_jacobian(
-                    u + step * dx[: self.nu], p + step * dx[self.nu:], jacobian=False)[0],
-                    u_scale)
-                if best is None or rn < best[0]:
-                    best = (rn, step)
-                if rn < res:
-                    break
-                step *= 0.5
-            step = best[1]  # no decrease found: the least bad trial step
-            u, p = u + step * dx[: self.nu], p + step * dx[self.nu:]
-            R, J = self.residual_and_jacobian(u, p)
-            res = self._norm(R, u_scale)
-            hist.append(res)
-            if not np.isfinite(res):
-                err = ConvergenceError(
-                    f"Newton residual not finite at iteration {it} (likely cause: the state "
-                    f"overflowed; try a larger regularisation or viscosity floor); residuals "
-                    f"{format_history(hist)}")
-                err.history = hist
-                raise err
-            if verbose:
-                print(f"  newton {it}: residual {res:.3e} step {step:g}")
-        out = NewtonResult(u, p, it, hist, time.perf_counter() - t0)
-        if res > tol and raise_on_failure:
-            err = ConvergenceError(
-                f"Newton did not reach residual {tol:.1e} in {max_iter} iterations; "
-                f"residuals {format_history(hist)}")
-            err.history = hist
-            err.result = out
-            raise err
-        return out
+        dx = np.zeros(self.nu + self.np_)
+        dx[free] = -solve_sparse(A[free][:, free], R[free])
+        return dx
 
-
-def check_positive(name, value):
-    """Raise :class:`ParameterError` unless ``value > 0``."""
-    if not (np.isfinite(value) and value > 0):
-        raise ParameterError(f"{name} must be > 0, got {value!r}")
-    return float(value)
+    def pseudo_mass(self):
+        """Pseudo-time mass matrix: rho times the velocity mass, zero for p."""
+        M = asm(velocity_mass, self.ubasis, rho=self.rho)
+        return sp.block_diag([M, sp.csr_matrix((self.np_, self.np_))]).tocsr()

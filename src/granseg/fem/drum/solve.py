@@ -13,6 +13,7 @@ from ...progress import report
 from .. import export
 from ..forms import PlanarFlow, circle_wall, vector_dofs
 from ..mesh import DrumMesh, drum_section
+from ..newton import continuation_levels
 from .params import DrumParameters
 from .surface import _normals, _redistribute, _restore_area, initial_surface, lithostatic_pressure
 
@@ -129,23 +130,10 @@ def _transfer(old_problem, u, p, new_problem, omega=0.0):
     exactly rigid on the new mesh (interpolating the full velocity would create strain rates
     far above the regularisation rate there).
     """
-    from scipy.spatial import cKDTree
-
     u = u - _rigid(old_problem, omega)
-
     snap = export.snapshot_from_p2(old_problem.ubasis, u,
                                    scalars={"p": (old_problem.pbasis, p)})
-    tri, finder = export._interpolators(snap)
-    tree = cKDTree(snap.points)
-
-    def at(values, pts):
-        v = export._linear(tri, finder, values, pts[0], pts[1])
-        bad = np.isnan(v)
-        if np.any(bad):
-            _, idx = tree.query(pts[:, bad].T)
-            v[bad] = values[idx]
-        return v
-
+    at = export.sampler(snap)
     un = vector_dofs(new_problem.ubasis,
                      lambda X: np.array([at(snap.velocity[:, 0], X), at(snap.velocity[:, 1], X)]))
     un = un + _rigid(new_problem, omega)
@@ -290,12 +278,8 @@ def solve_drum(params: DrumParameters | None = None, verbose: bool = False,
         return r
 
     # continuation on the initial surface: lambda down with a large eta_min, then eta_min down
-    lams = [params.regularisation_start]
-    while lams[-1] > params.regularisation * 1.0001:
-        lams.append(max(lams[-1] / np.sqrt(10.0), params.regularisation))
-    etas = [params.viscosity_min_start]
-    while etas[-1] > params.viscosity_min * 1.0001:
-        etas.append(max(etas[-1] / np.sqrt(10.0), params.viscosity_min))
+    lams = continuation_levels(params.regularisation_start, params.regularisation, np.sqrt(10.0))
+    etas = continuation_levels(params.viscosity_min_start, params.viscosity_min, np.sqrt(10.0))
     drum, problem = _build(params, surface, lams[0])
     u, p = _initial_state(params, drum, problem)
     schedule = [(lam, etas[0]) for lam in lams] + [(lams[-1], e) for e in etas[1:]]
