@@ -174,3 +174,24 @@ def test_beverloo_matches_the_reference_numbers():
     # Brown & Richards at 55 deg: Fr = 0.72 (facts.md)
     br = next(r for r in out["rows"] if r["name"].startswith("Brown"))
     assert br["froude"] == pytest.approx(0.72, abs=0.01)
+
+
+def test_low_friction_example_is_hopper15_but_its_friction():
+    """config/examples/hopper15_low_friction.yaml writes hopper15 out in full (a scene of one's
+    own inherits the 55 deg hopper): it must differ from it in the two friction values only."""
+    cfg = gscenes.load(ROOT / "config" / "examples" / "hopper15_low_friction.yaml")
+    mine, paper = cfg["scenes"]["hopper15_phi12"], cfg["scenes"]["hopper15"]
+    assert mine["material"]["friction_angle"] == 12.0
+    assert mine["material"]["wall_friction"] == pytest.approx(np.tan(np.radians(12.0)), abs=0.005)
+    for part in (mine, paper):  # the studies' keys (paper scenes' only), inherited here
+        for study in ("beverloo", "mesh_levels"):
+            part["flow"]["fem"].pop(study, None)
+    for key in ("geometry", "particles", "segregation", "flow", "ads", "gravity"):
+        a = {k: v for k, v in mine[key].items() if k not in ("assumed", "note")} \
+            if isinstance(mine[key], dict) else mine[key]
+        b = {k: v for k, v in paper[key].items() if k not in ("assumed", "note")} \
+            if isinstance(paper[key], dict) else paper[key]
+        assert a == b, key
+    rest = {k: v for k, v in mine["material"].items()
+            if k not in ("friction_angle", "wall_friction")}
+    assert rest == {k: paper["material"][k] for k in rest}
