@@ -1,9 +1,11 @@
 # Bulk flow fields on the ADS grid, as contract NetCDF files results/<scene>/flow/fields.nc.
 # A scene's `flow.source` selects the rule that makes its file: `lens` (analytic thin-layer drum
-# field, generate_flow_field here); `fem` (solve_flow here, from the mesh of generate_mesh in
-# mesh.smk, then export_fields in export.smk onto the ADS grid: [-R0, R0]^2 with ads.nx x ads.ny
-# cells for the drum, axis at the origin, lab frame with the computed inclined surface), so the
-# segregation and figure rules read either source unchanged.
+# field, generate_flow_field here); `fem` (solve_flow here, starting from the mesh file of
+# generate_mesh in mesh.smk, then export_fields in export.smk onto the ADS grid: [-R0, R0]^2 with
+# ads.nx x ads.ny cells for the drum, axis at the origin, lab frame with the computed inclined
+# surface), so the segregation and figure rules read either source unchanged.
+# calibrate_viscosity_floor meshes its own coarse and fine levels (no mesh file: its solves differ
+# from solve_flow's in size and eta_min).
 # The flow rules take no segregation or ADS parameters, so editing D or S never reruns them.
 
 
@@ -37,8 +39,6 @@ rule generate_flow_field:
 rule calibrate_viscosity_floor:
     message:
         "Viscosity floor eta_min of {wildcards.scene} matching the DEM layer thickness delta0"
-    input:
-        mesh=RESULTS + "/{scene}/mesh/mesh.json",
     output:
         calibration=report(
             RESULTS + "/{scene}/flow/viscosity_min_calibration.json",
@@ -74,7 +74,7 @@ rule solve_flow:
     message:
         "FEM flow of {wildcards.scene} (steady, computed free surface)"
     input:
-        mesh=RESULTS + "/{scene}/mesh/mesh.json",
+        mesh=RESULTS + "/{scene}/mesh/initial.npz",
         viscosity_min=lambda w: drum_eta_input(w.scene),
     output:
         native=RESULTS + "/{scene}/flow/native.vtu",
@@ -108,7 +108,7 @@ rule solve_hopper_flow:
     message:
         "FEM discharge of {wildcards.scene} (quasi-static stages, descending free surface)"
     input:
-        mesh=RESULTS + "/{scene}/mesh/initial.json",
+        mesh=RESULTS + "/{scene}/mesh/initial.npz",
     output:
         run=RESULTS + "/{scene}/flow/run.npz",
         record=RESULTS + "/{scene}/flow/solve_flow.yaml",

@@ -1,13 +1,15 @@
-# FEM meshes: results/<scene>/mesh/initial.vtu, the starting mesh (the solves remesh as the free
-# surface moves), with mesh.json (drum) or initial.json (hoppers): element count, area or volume.
-# Helpers in fem_common.smk.
+# FEM meshes: results/<scene>/mesh/initial.npz, the mesh the FEM solve starts from (stored without
+# loss; solve_flow and solve_hopper_flow read it, then move and remesh it as the free surface
+# evolves), initial.vtu (the same mesh, to view) and mesh.json (drum) or initial.json (hoppers):
+# element count, area or volume. Helpers in fem_common.smk.
 
 
 rule generate_mesh:
     message:
         "Starting FEM mesh of {wildcards.scene}"
     output:
-        mesh=RESULTS + "/{scene}/mesh/initial.vtu",
+        mesh=RESULTS + "/{scene}/mesh/initial.npz",
+        vtu=RESULTS + "/{scene}/mesh/initial.vtu",
         info=RESULTS + "/{scene}/mesh/mesh.json",
     params:
         scene=lambda w: fem_scene_inputs(w.scene),
@@ -31,7 +33,8 @@ rule generate_hopper_mesh:
     message:
         "Starting FEM mesh of {wildcards.scene} (axisymmetric section)"
     output:
-        mesh=RESULTS + "/{scene}/mesh/initial.vtu",
+        mesh=RESULTS + "/{scene}/mesh/initial.npz",
+        vtu=RESULTS + "/{scene}/mesh/initial.vtu",
         info=RESULTS + "/{scene}/mesh/initial.json",
     params:
         hopper=lambda w: hopper_config(w.scene),

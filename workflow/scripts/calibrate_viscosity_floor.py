@@ -21,7 +21,7 @@ gio.write_text(json.dumps(cal, indent=2) + "\n", sm.output.calibration)
 fig = plot.figure_calibration(cal)
 for path in (sm.output.png, sm.output.pdf):
     fig.savefig(path, dpi=p["dpi"])
-config.write_run_record(sm.output.record, params=p, inputs=[sm.input.mesh],
+config.write_run_record(sm.output.record, params=p, inputs=[],
                         outputs=[sm.output.calibration, sm.output.png, sm.output.pdf])
 log.info("eta_min = %.5g Pa s, delta0 = %.4g mm (%+.2f %%), %d coarse + %d fine solves, %.0f s",
          cal["viscosity_min_Pa_s"], cal["delta0_m"] * 1e3, cal["relative_error"] * 100,

@@ -15,7 +15,8 @@ eta_files = list(sm.input.viscosity_min)
 params = drum.params_from_config(
     p["scene"], **drum_calibration.calibrated_overrides(p["overrides"], eta_files))
 log.info("solving %s with %s", sm.wildcards.scene, params)
-sol = drum.solve_drum(params, progress=Progress(log.info))
+mesh = drum.read_initial_mesh(sm.input.mesh)  # written by generate_mesh
+sol = drum.solve_drum(params, progress=Progress(log.info), initial_mesh=mesh)
 summary = drum.write_outputs(sol, native_path=sm.output.native, summary_path=sm.output.summary)
 drum.write_figure4(sol, sm.output.profile, delta0_reference=p["delta0_reference"])
 config.write_run_record(sm.output.record, params=p, inputs=[sm.input.mesh, *eta_files],

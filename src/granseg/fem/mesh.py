@@ -7,12 +7,18 @@ vertices are the surface control points, in order. Element size is ``size_surfac
 ``refine_depth`` of the surface (the flowing layer) and grows to ``size_wall`` in the bed.
 Boundaries: ``wall`` (the circle) and ``free_surface``. Linear triangles are returned as a
 scikit-fem ``MeshTri``; the flow solver raises them to P2/P1.
+
+A mesh file (:func:`write_mesh_file`, :func:`read_mesh_file`) stores a ``MeshTri`` without loss:
+float64 vertex coordinates and the elements in their order, so a solve that reads the file starts
+from the same mesh, bit for bit, as one that builds it.
 """
 
 from __future__ import annotations
 
 import contextlib
+import json
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from skfem import MeshTri
@@ -76,12 +82,16 @@ class DrumMesh:
         Mesh vertex indices of the surface control points, left to right.
     radius : float
         Drum radius (m).
+    record : dict, optional
+        What the mesh was built from (:func:`read_mesh_file`'s record), for a mesh read from a
+        file; a solve checks it against its own parameters.
     """
 
     mesh: MeshTri
     boundaries: dict
     surface_vertices: np.ndarray
     radius: float
+    record: dict | None = None
 
     @property
     def elements(self) -> int:
@@ -200,3 +210,50 @@ def annulus(r_inner: float, r_outer: float, size: float) -> tuple[MeshTri, dict]
     r = np.hypot(*mid)
     inner = np.abs(r - r_inner) < np.abs(r - r_outer)
     return mesh, {"inner": bf[inner], "outer": bf[~inner]}
+
+
+def write_mesh_file(path, mesh: MeshTri, boundaries: dict, record: dict, **arrays) -> Path:
+    """Store ``mesh`` losslessly as ``.npz`` (atomic): vertices (float64), elements (int64, in
+    order), each boundary's facet indices with the facets' vertex pairs, ``record`` (a dict of
+    what the mesh was built from, as JSON) and further named ``arrays``."""
+    from .. import io as gio
+
+    data = {"p": np.asarray(mesh.p, np.float64), "t": np.asarray(mesh.t, np.int64),
+            "record": np.array(json.dumps(record, sort_keys=True))}
+    for name, facets in boundaries.items():
+        facets = np.asarray(facets, np.int64)
+        data[f"boundary/{name}"] = facets
+        data[f"boundary_vertices/{name}"] = np.asarray(mesh.facets[:, facets], np.int64)
+    for name, value in arrays.items():
+        data[f"array/{name}"] = np.asarray(value)
+    path = Path(path)
+    with gio.atomic_path(path) as tmp:
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **data)
+    return path
+
+
+def read_mesh_file(path) -> tuple[MeshTri, dict, dict, dict]:
+    """``(mesh, boundaries, record, arrays)`` from a :func:`write_mesh_file` file.
+
+    Raises
+    ------
+    ParameterError
+        If a boundary's facets do not join the vertices stored with them (the file does not
+        hold the mesh it was written from).
+    """
+    with np.load(path, allow_pickle=False) as z:
+        data = {k: z[k] for k in z.files}
+    mesh = MeshTri(data["p"], data["t"])
+    if not (np.array_equal(mesh.p, data["p"]) and np.array_equal(mesh.t, data["t"])):
+        raise ParameterError(f"{path}: the stored elements are not in scikit-fem's order")
+    boundaries, arrays = {}, {}
+    for key, value in data.items():
+        if key.startswith("boundary/"):
+            name = key.split("/", 1)[1]
+            if not np.array_equal(mesh.facets[:, value], data[f"boundary_vertices/{name}"]):
+                raise ParameterError(f"{path}: boundary {name!r} does not match its facets")
+            boundaries[name] = value
+        elif key.startswith("array/"):
+            arrays[key.split("/", 1)[1]] = value
+    return mesh, boundaries, json.loads(str(data["record"])), arrays

@@ -42,7 +42,9 @@ Definitions of the reported figures:
 
 Public API: :class:`DrumParameters`, :func:`solve_drum` -> :class:`DrumSolution`,
 :func:`summary`, :func:`write_outputs`, :func:`restore_drum` (a stored run read back),
-:func:`surface_profile`, :func:`figure4_data`; the mesh study of Table 1 is
+:func:`surface_profile`, :func:`figure4_data`, :func:`write_initial_mesh` and
+:func:`read_initial_mesh` (the starting mesh of :func:`starting_mesh` as the mesh step stores it
+and the solve reads it); the mesh study of Table 1 is
 :func:`granseg.studies.mesh_convergence.drum_mesh_study`.
 """
 
@@ -58,6 +60,7 @@ from .measures import (  # noqa: F401
 )
 from .output import (  # noqa: F401
     export_fields,
+    read_initial_mesh,
     run,
     write_figure4,
     write_initial_mesh,
@@ -73,6 +76,8 @@ from .solve import (  # noqa: F401
     flow_problem,
     kinematic_residual,
     solve_drum,
+    starting_mesh,
+    starting_mesh_record,
 )
 from .surface import (  # noqa: F401
     initial_surface,

@@ -11,11 +11,10 @@ import numpy as np
 
 from ... import io as gio
 from .. import export
-from ..mesh import drum_section
+from ..mesh import DrumMesh, read_mesh_file, write_mesh_file
 from .measures import figure4_data, summary
 from .params import DrumParameters
-from .solve import DrumSolution, solve_drum
-from .surface import initial_surface
+from .solve import DrumSolution, solve_drum, starting_mesh
 
 
 def write_outputs(sol: DrumSolution, fields_path=None, native_path=None, summary_path=None,
@@ -66,17 +65,29 @@ def write_figure4(sol: DrumSolution, path, n_stations: int = 41,
     return gio.write_text("\n".join(lines) + "\n", path)
 
 
-def write_initial_mesh(params: DrumParameters, path) -> dict:
-    """The initial (straight-surface) drum mesh as ``.vtu``; returns its element count and area.
+def write_initial_mesh(params: DrumParameters, path, npz_path) -> dict:
+    """The mesh the drum solve starts from (:func:`granseg.fem.drum.starting_mesh`: the
+    straight initial surface at the first solve's size, the warm start's when there is one),
+    as ``.vtu`` at ``path`` (to view) and losslessly at ``npz_path`` (the file the solve reads,
+    :func:`read_initial_mesh`); returns its element count, area and surface element size.
 
-    The solve regenerates and moves the mesh as the free surface evolves; this file records the
-    starting mesh of the ``generate_mesh`` step.
+    The solve moves and regenerates the mesh as the free surface evolves.
     """
-    dm = drum_section(params.radius, initial_surface(params), params.size_surface,
-                      params.size_wall, params.refine_depth)
+    dm = starting_mesh(params)
     pts = dm.mesh.p.T
     export.write_native(path, export.Snapshot(pts, dm.mesh.t.T, np.zeros_like(pts)))
-    return {"elements": dm.elements, "area_m2": dm.area()}
+    write_mesh_file(npz_path, dm.mesh, dm.boundaries, dm.record,
+                    surface_vertices=dm.surface_vertices, radius=dm.radius)
+    return {"elements": dm.elements, "area_m2": dm.area(),
+            "mesh_size_surface_m": dm.record["size_surface"]}
+
+
+def read_initial_mesh(path) -> DrumMesh:
+    """The :class:`~granseg.fem.mesh.DrumMesh` of a :func:`write_initial_mesh` file, with its
+    record (``solve_drum`` checks the record against its parameters)."""
+    mesh, boundaries, record, arrays = read_mesh_file(path)
+    return DrumMesh(mesh, boundaries, arrays["surface_vertices"], float(arrays["radius"]),
+                    record=record)
 
 
 def export_fields(native_path, summary_path, fields_path, grid_spacing: float = 0.625e-3,

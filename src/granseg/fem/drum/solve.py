@@ -8,7 +8,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ...errors import ConvergenceError
+from ...errors import ConvergenceError, ParameterError
 from ...progress import report
 from .. import export
 from ..forms import PlanarFlow, circle_wall, vector_dofs
@@ -77,6 +77,36 @@ def _build(params: DrumParameters, surface: np.ndarray, lam: float):
     drum = drum_section(params.radius, surface, params.size_surface, params.size_wall,
                         params.refine_depth)
     return drum, flow_problem(params, drum, lam)
+
+
+def first_solve_params(params: DrumParameters) -> DrumParameters:
+    """Parameters of the first solve :func:`solve_drum` runs: the coarse warm start's when
+    ``warm_start_size`` is coarser than ``size_surface``, else ``params``."""
+    if params.warm_start_size is not None and params.warm_start_size > params.size_surface:
+        return replace(params, size_surface=params.warm_start_size, warm_start_size=None)
+    return params
+
+
+def starting_mesh_record(params: DrumParameters) -> dict:
+    """What the starting mesh of :func:`solve_drum` is built from (radius, element sizes and a
+    SHA-256 of the initial surface's float64 points): a stored mesh's record must equal it."""
+    import hashlib
+
+    first = first_solve_params(params)
+    surface = np.ascontiguousarray(initial_surface(first), np.float64)
+    return {"radius": first.radius, "size_surface": first.size_surface,
+            "size_wall": first.size_wall, "refine_depth": first.refine_depth,
+            "surface_sha256": hashlib.sha256(surface.tobytes()).hexdigest()}
+
+
+def starting_mesh(params: DrumParameters) -> DrumMesh:
+    """The mesh :func:`solve_drum` starts from: the straight initial surface meshed at the
+    first solve's size (the warm start's when there is one); its record is
+    :func:`starting_mesh_record`."""
+    first = first_solve_params(params)
+    drum = drum_section(first.radius, initial_surface(first), first.size_surface,
+                        first.size_wall, first.refine_depth)
+    return replace(drum, record=starting_mesh_record(params))
 
 
 def flow_problem(params: DrumParameters, drum: DrumMesh, lam: float):
@@ -219,7 +249,8 @@ def _eps_for(params, lam):
 
 
 def solve_drum(params: DrumParameters | None = None, verbose: bool = False,
-               progress=None, warm_start: DrumSolution | None = None) -> DrumSolution:
+               progress=None, warm_start: DrumSolution | None = None,
+               initial_mesh: DrumMesh | None = None) -> DrumSolution:
     """Steady drum flow with a computed free surface.
 
     The state is marched in time from solid-body rotation under a straight surface (implicit Euler
@@ -230,6 +261,10 @@ def solve_drum(params: DrumParameters | None = None, verbose: bool = False,
     With ``warm_start_size`` coarser than ``size_surface`` the run starts from the surface of
     a solve on the coarser mesh; ``warm_start`` passes that solve in when it exists already
     (a mesh study's coarse level), so it is not repeated.
+
+    ``initial_mesh`` is the mesh the first solve starts from (:func:`starting_mesh`, or the
+    file the mesh step wrote, :func:`granseg.fem.drum.read_initial_mesh`); without it the solve
+    builds that mesh itself. A passed ``warm_start`` solve already holds its mesh.
 
     ``progress`` (a :class:`granseg.progress.Progress`) hears the coarse warm start as the
     first 40 % of the work (its measured share of the wall time on the default drum), then the
@@ -243,9 +278,17 @@ def solve_drum(params: DrumParameters | None = None, verbose: bool = False,
     ConvergenceError
         If a Newton solve fails or the surface does not reach ``kinematic_tol`` within
         ``max_surface_steps`` (the message carries the residual histories).
+    ParameterError
+        If ``initial_mesh`` carries a record that is not :func:`starting_mesh_record` of
+        ``params`` (a mesh of another scene or size).
     """
     t0 = time.perf_counter()
     params = DrumParameters() if params is None else params
+    if (initial_mesh is not None and initial_mesh.record is not None
+            and initial_mesh.record != starting_mesh_record(params)):
+        raise ParameterError(
+            f"initial_mesh was built from {initial_mesh.record}, the solve starts from "
+            f"{starting_mesh_record(params)}")
     R = params.radius
     surface = initial_surface(params)
     coarse = None
@@ -257,7 +300,8 @@ def solve_drum(params: DrumParameters | None = None, verbose: bool = False,
         else:
             coarse = solve_drum(coarse_params, verbose=verbose,
                                 progress=None if progress is None else progress.span(
-                                    0.0, 0.4, f"warm start, h = {params.warm_start_size:g} m"))
+                                    0.0, 0.4, f"warm start, h = {params.warm_start_size:g} m"),
+                                initial_mesh=initial_mesh)
             progress = None if progress is None else progress.span(0.4, 1.0)
         surface = _restore_area(_redistribute(coarse.surface, surface.shape[0], R),
                                 params.fill_fraction * np.pi * R**2, R)
@@ -280,7 +324,11 @@ def solve_drum(params: DrumParameters | None = None, verbose: bool = False,
     # continuation on the initial surface: lambda down with a large eta_min, then eta_min down
     lams = continuation_levels(params.regularisation_start, params.regularisation, np.sqrt(10.0))
     etas = continuation_levels(params.viscosity_min_start, params.viscosity_min, np.sqrt(10.0))
-    drum, problem = _build(params, surface, lams[0])
+    if coarse is None and initial_mesh is not None:
+        drum = initial_mesh
+        problem = flow_problem(params, drum, lams[0])
+    else:
+        drum, problem = _build(params, surface, lams[0])
     u, p = _initial_state(params, drum, problem)
     schedule = [(lam, etas[0]) for lam in lams] + [(lams[-1], e) for e in etas[1:]]
     share = 0.6 if coarse is not None else 0.3  # the continuation's share of this solve's work

@@ -48,6 +48,7 @@ from .output import (  # noqa: F401
     contract_axes,
     load_result,
     outlet_mask,
+    read_mesh,
     save_result,
     summary,
     write_mesh,
@@ -56,6 +57,8 @@ from .output import (  # noqa: F401
 from .solve import (  # noqa: F401
     DischargeResult,
     run_discharge,
+    starting_mesh,
+    starting_mesh_record,
 )
 from .stage import (  # noqa: F401
     flow_mode_index,

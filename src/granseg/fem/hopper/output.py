@@ -10,15 +10,15 @@ from pathlib import Path
 import numpy as np
 
 from ... import io as gio
+from ...errors import ParameterError
 from .. import export
 from ..hopper_mesh import (
     axisym_volume,
-    flat_surface,
-    hopper_mesh,
     surface_is_cut,
 )
+from ..mesh import read_mesh_file, write_mesh_file
 from .config import MASS_FLOW_INDEX, HopperConfig, jenike_critical_angle
-from .solve import DischargeResult
+from .solve import DischargeResult, starting_mesh, starting_mesh_record
 
 
 def contract_axes(cfg: HopperConfig):
@@ -122,17 +122,19 @@ def write_outputs(res: DischargeResult, fields_path, scene: str | None = None) -
 
 
 def write_mesh(cfg: HopperConfig, path) -> Path:
-    """Native mesh of the initial fill (``.vtu``, cell data ``boundary`` absent; facets named in
-    the field data of the sibling ``.json``) for the ``generate_mesh`` rule."""
+    """The mesh the discharge starts from (:func:`granseg.fem.hopper.starting_mesh`, the flat
+    initial fill) for the mesh step: ``.vtu`` at ``path`` (to view), the lossless ``.npz``
+    beside it (the file the discharge reads, :func:`read_mesh`) and a ``.json`` record (element
+    and node counts, the boundaries' facets, volume, configuration)."""
     import meshio
 
     path = Path(path)
-    mesh = hopper_mesh(cfg.geometry, cfg.mesh_size, surface=flat_surface(
-        cfg.geometry, n=cfg.surface_points), outlet_refine=cfg.outlet_refine)
+    mesh = starting_mesh(cfg)
     pts = np.column_stack([mesh.p.T, np.zeros(mesh.p.shape[1])])
     m = meshio.Mesh(pts, [("triangle", mesh.t.T)])
     with gio.atomic_path(path) as tmp:
         meshio.write(tmp, m, file_format="vtu")
+    write_mesh_file(path.with_suffix(".npz"), mesh, mesh.boundaries, starting_mesh_record(cfg))
     info = {"elements": int(mesh.nelements), "nodes": int(mesh.p.shape[1]),
             "boundaries": {k: mesh.facets[:, v].T.tolist() for k, v in mesh.boundaries.items()},
             "volume_m3": axisym_volume(mesh), "assumed": cfg.assumed,
@@ -140,6 +142,22 @@ def write_mesh(cfg: HopperConfig, path) -> Path:
                        for k, v in asdict(cfg).items()}}
     gio.write_text(json.dumps(info) + "\n", path.with_suffix(".json"))
     return path
+
+
+def read_mesh(path, cfg: HopperConfig):
+    """The starting mesh stored by :func:`write_mesh` (its ``.npz``), with ``mesh.boundaries``.
+
+    Raises
+    ------
+    ParameterError
+        If the file's record is not ``cfg``'s :func:`granseg.fem.hopper.starting_mesh_record`
+        (a mesh of another hopper or size).
+    """
+    mesh, boundaries, record, _ = read_mesh_file(path)
+    if record != starting_mesh_record(cfg):
+        raise ParameterError(f"{path} holds the mesh of {record}, the run starts from "
+                             f"{starting_mesh_record(cfg)}")
+    return mesh.with_boundaries(boundaries)
 
 
 def save_result(res: DischargeResult, path) -> Path:

@@ -77,9 +77,25 @@ def _end_reason(cfg: HopperConfig, res: DischargeResult, stage: int, m0: float) 
     return ""
 
 
+def starting_mesh_record(cfg: HopperConfig) -> dict:
+    """What the starting mesh of :func:`run_discharge` (the flat initial fill) is built from:
+    a stored mesh's record must equal it."""
+    keys = ("half_angle_deg", "fill_height", "outlet_diameter", "cylinder_height", "mesh_size",
+            "outlet_refine", "surface_points")
+    return {k: getattr(cfg, k) for k in keys}
+
+
+def starting_mesh(cfg: HopperConfig):
+    """The mesh :func:`run_discharge` starts from: the flat initial fill meshed at
+    ``mesh_size`` (``mesh.boundaries`` names the facets)."""
+    return hopper_mesh(cfg.geometry, cfg.mesh_size,
+                       surface=flat_surface(cfg.geometry, n=cfg.surface_points),
+                       outlet_refine=cfg.outlet_refine)
+
+
 def run_discharge(cfg: HopperConfig, *, keep_snapshots: bool = True, log=None,
                   surface=None, stop_on_failure: bool = False,
-                  progress=None, opening_share: float = 0.05) -> DischargeResult:
+                  progress=None, opening_share: float = 0.05, mesh=None) -> DischargeResult:
     """Settle, open the outlet and discharge until ``stop_mass_fraction`` of the mass remains
     (or the flow stops, see :func:`_end_reason`).
 
@@ -110,6 +126,10 @@ def run_discharge(cfg: HopperConfig, *, keep_snapshots: bool = True, log=None,
     opening_share : float
         Share of the work spent settling and opening the outlet: small for a full discharge
         of hundreds of stages, most of a short run (the Beverloo study).
+    mesh : skfem.MeshTri, optional
+        The starting mesh (:func:`starting_mesh`, or the file the mesh step wrote,
+        :func:`granseg.fem.hopper.read_mesh`); without it the run builds it. Only with the
+        default flat ``surface``.
 
     Returns
     -------
@@ -122,7 +142,10 @@ def run_discharge(cfg: HopperConfig, *, keep_snapshots: bool = True, log=None,
     surf = flat_surface(g, n=cfg.surface_points) if surface is None else np.asarray(surface,
                                                                                     float)
     step_h = cfg.step_height if cfg.step_height is not None else 0.06 * cfg.fill_height
-    mesh = hopper_mesh(g, cfg.mesh_size, surface=surf, outlet_refine=cfg.outlet_refine)
+    if mesh is None:
+        mesh = hopper_mesh(g, cfg.mesh_size, surface=surf, outlet_refine=cfg.outlet_refine)
+    elif surface is not None:
+        raise ParameterError("a starting mesh is the flat fill's: pass mesh or surface, not both")
     settling, opening, progress = members(
         progress, [0.1 * opening_share, 0.9 * opening_share, 1.0 - opening_share],
         ["settling", "outlet open", ""])
