@@ -212,7 +212,7 @@ scenes:
         stop_rate_fraction: 0.02  # 1, or when W falls below this share of its steady value
                                  #   (the flow has stopped) [assumed]
         grid_dx: 1.0e-3          # m, cell size of the exported ADS grid (r, z)
-        beverloo:                # Beverloo study (rule beverloo_study, figure beverloo): the
+        beverloo:                # Beverloo study (rule run_beverloo_study, figure beverloo): the
                                  #   steady-phase W of this FEM model for three outlets, fitted
                                  #   to W = C rho sqrt(g) (D0 - k d)^n with d = d_large
           diameters: [0.020, 0.025, 0.030]  # m [assumed], around the assumed 25 mm outlet

@@ -32,7 +32,8 @@ def test_editing_the_S_sweep_plans_no_mesh_or_flow_job(workdir):  # noqa: F811
     edited["scenes"]["hopper55"]["calibration"]["percolation_length"] = [1.0e-3, 2.0e-3, 4.0e-3]
     path = write_config(workdir, "s_edit.yaml", edited)
     jobs = planned(workdir, TARGET, "--configfile", path)
-    assert jobs == {"hopper_ads_run": 1, "calibrate_percolation_length": 1, "plot_figure_09": 1}
+    assert jobs == {"solve_hopper_segregation": 1, "calibrate_percolation_length": 1,
+                    "plot_figure_09": 1}
     assert not FLOW_JOBS & set(jobs)
     # a flow parameter, by contrast, reruns the flow
     edited["scenes"]["hopper55"]["flow"]["fem"]["mesh_size"] = 0.014

@@ -37,5 +37,5 @@ def test_slurm_profile_uses_the_plugin_and_plans_the_dag(workdir):  # noqa: F811
                      "--configfile=config/test.yaml", "all")
     out = proc.stdout
     assert "Job stats:" in out
-    for rule in ("hopper_ads_run", "calibrate_percolation_length", "solve_hopper_flow"):
+    for rule in ("solve_hopper_segregation", "calibrate_percolation_length", "solve_hopper_flow"):
         assert re.search(rf"^{rule}\s+\d+", out, re.M), rule

@@ -266,7 +266,7 @@ def test_example_scene_reports_plans_only_the_example_scenes(workdir):
     table = out.split("Job stats:", 1)[1].split("total", 1)[0]
     jobs = {m[1]: int(m[2]) for m in re.finditer(r"^(\w+)\s+(\d+)\s*$", table, re.M)}
     assert jobs == {"generate_hopper_mesh": 1, "solve_hopper_flow": 1, "export_hopper_fields": 1,
-                    "hopper_ads_run": 1, "generate_mesh": 1, "solve_flow": 1,
+                    "solve_hopper_segregation": 1, "generate_mesh": 1, "solve_flow": 1,
                     "export_fields": 1, "solve_segregation": 1, "plot_scene_report": 2,
                     "scene_reports": 1}
     for scene in ("drum", "hopper55", "hopper15"):
@@ -306,5 +306,5 @@ def test_a_scene_at_the_calibrated_S_runs_the_calibration_first(workdir):
                "geometry": {"half_angle": 40.0, "outlet_diameter": 0.02, "fill_height": 0.1},
                "segregation": {"percolation_length": "calibrated", "fines_fractions": [0.3]}}}})
     jobs = planned(workdir, "scene_reports", "--configfile", override)
-    assert jobs["calibrate_percolation_length"] == 1 and jobs["hopper_prediction"] == 1
+    assert jobs["calibrate_percolation_length"] == 1 and jobs["predict_hopper_segregation"] == 1
     assert jobs["plot_scene_report"] == 1 and "plot_figure_10" not in jobs

@@ -150,7 +150,7 @@ rule plot_figure_04:
         "../scripts/plot_figure_04.py"
 
 
-rule beverloo_study:
+rule run_beverloo_study:
     message:
         "Beverloo study of {wildcards.scene}: discharge rate against outlet diameter"
     output:
@@ -163,9 +163,9 @@ rule beverloo_study:
     wildcard_constraints:
         scene=_alternatives(fem_scenes("hopper")),
     log:
-        RESULTS + "/{scene}/logs/beverloo_study.log",
+        RESULTS + "/{scene}/logs/run_beverloo_study.log",
     benchmark:
-        RESULTS + "/{scene}/benchmarks/beverloo_study.tsv"
+        RESULTS + "/{scene}/benchmarks/run_beverloo_study.tsv"
     threads: 1
     resources:
         mem_mb=3000,

@@ -116,7 +116,7 @@ def hopper_targets():
 
 
 
-rule hopper_ads_run:
+rule solve_hopper_segregation:
     message:
         "ADS discharge run {wildcards.hrun} of {wildcards.scene}"
     input:
@@ -137,9 +137,9 @@ rule hopper_ads_run:
         refine=1,
         code=script_code("run_hopper_ads.py"),
     log:
-        RESULTS + "/{scene}/logs/hopper_ads_run/{hrun}.log",
+        RESULTS + "/{scene}/logs/solve_hopper_segregation/{hrun}.log",
     benchmark:
-        RESULTS + "/{scene}/benchmarks/hopper_ads_run/{hrun}.tsv"
+        RESULTS + "/{scene}/benchmarks/solve_hopper_segregation/{hrun}.tsv"
     priority: 10  # the hopper chain to the calibration is the critical path
     threads: 1
     resources:
@@ -149,7 +149,7 @@ rule hopper_ads_run:
         "../scripts/run_hopper_ads.py"
 
 
-rule hopper_synthetic_twin:
+rule generate_synthetic_twin:
     message:
         "Synthetic-twin reference of {wildcards.scene}: finer ADS grid, known S, seeded noise"
     input:
@@ -173,9 +173,9 @@ rule hopper_synthetic_twin:
         seed=HSEG["twin"]["seed"],
         code=script_code("run_hopper_ads.py"),
     log:
-        RESULTS + "/{scene}/logs/hopper_synthetic_twin.log",
+        RESULTS + "/{scene}/logs/generate_synthetic_twin.log",
     benchmark:
-        RESULTS + "/{scene}/benchmarks/hopper_synthetic_twin.tsv"
+        RESULTS + "/{scene}/benchmarks/generate_synthetic_twin.tsv"
     priority: 10  # the hopper chain to the calibration is the critical path
     threads: 1
     resources:
@@ -185,7 +185,7 @@ rule hopper_synthetic_twin:
         "../scripts/run_hopper_ads.py"
 
 
-rule hopper_prediction:
+rule predict_hopper_segregation:
     message:
         "ADS prediction of {wildcards.scene}, fines {wildcards.c0}, at the calibrated S"
     input:
@@ -207,9 +207,9 @@ rule hopper_prediction:
         refine=1,
         code=script_code("run_hopper_ads.py"),
     log:
-        RESULTS + "/{scene}/logs/hopper_prediction/c{c0}.log",
+        RESULTS + "/{scene}/logs/predict_hopper_segregation/c{c0}.log",
     benchmark:
-        RESULTS + "/{scene}/benchmarks/hopper_prediction/c{c0}.tsv"
+        RESULTS + "/{scene}/benchmarks/predict_hopper_segregation/c{c0}.tsv"
     priority: 10  # the hopper chain to the calibration is the critical path
     threads: 1
     resources:
@@ -219,7 +219,7 @@ rule hopper_prediction:
         "../scripts/run_hopper_ads.py"
 
 
-use rule hopper_prediction as hopper_prediction_refined with:
+use rule predict_hopper_segregation as predict_hopper_segregation_refined with:
     message:
         "ADS prediction of {wildcards.scene}, fines {wildcards.c0}, at the calibrated S on the "
         "flow grid refined {wildcards.refine}x (Fig. 10 grid check)"
@@ -236,9 +236,9 @@ use rule hopper_prediction as hopper_prediction_refined with:
         refine=lambda w: int(w.refine),
         code=script_code("run_hopper_ads.py"),
     log:
-        RESULTS + "/{scene}/logs/hopper_prediction/c{c0}_refine{refine}.log",
+        RESULTS + "/{scene}/logs/predict_hopper_segregation/c{c0}_refine{refine}.log",
     benchmark:
-        RESULTS + "/{scene}/benchmarks/hopper_prediction/c{c0}_refine{refine}.tsv"
+        RESULTS + "/{scene}/benchmarks/predict_hopper_segregation/c{c0}_refine{refine}.tsv"
     resources:
         mem_mb=6000,
         runtime=60,
@@ -292,7 +292,7 @@ rule compare_hopper_geometry:
         "../scripts/plot_hopper_geometry.py"
 
 
-rule hopper_surface_tracer:
+rule trace_hopper_surface:
     message:
         "Passive surface tracer (S = 0) in {wildcards.scene}: when surface material reaches the "
         "outlet"
@@ -313,9 +313,9 @@ rule hopper_surface_tracer:
         scheme=HSEG["scheme"],
         code=script_code("run_hopper_tracer.py"),
     log:
-        RESULTS + "/{scene}/logs/hopper_surface_tracer.log",
+        RESULTS + "/{scene}/logs/trace_hopper_surface.log",
     benchmark:
-        RESULTS + "/{scene}/benchmarks/hopper_surface_tracer.tsv"
+        RESULTS + "/{scene}/benchmarks/trace_hopper_surface.tsv"
     threads: 1
     resources:
         mem_mb=3000,
@@ -335,14 +335,14 @@ def _order_sensitivity(scene):
 
 
 def _order_pairs(scene):
-    """The (S, D) pairs of the grid, one hopper_order_run job each (index k), in the order of
+    """The (S, D) pairs of the grid, one run_hopper_order_pair job each (index k), in the order of
     granseg.hopper_ads.order_pairs (S outer; the gather checks it; not imported here, which
     would load the solver into every DAG build)."""
     g = _order_sensitivity(scene)
     return [(float(S), float(D)) for S in g["percolation_length"] for D in g["diffusivity"]]
 
 
-rule hopper_order_run:
+rule run_hopper_order_pair:
     message:
         "Order-sensitivity run {wildcards.k} of {wildcards.scene}: which excess leaves first"
     input:
@@ -360,9 +360,9 @@ rule hopper_order_run:
         scheme=HSEG["scheme"],
         code=script_code("run_hopper_order_run.py"),
     log:
-        RESULTS + "/{scene}/logs/hopper_order_run/run{k}.log",
+        RESULTS + "/{scene}/logs/run_hopper_order_pair/run{k}.log",
     benchmark:
-        RESULTS + "/{scene}/benchmarks/hopper_order_run/run{k}.tsv"
+        RESULTS + "/{scene}/benchmarks/run_hopper_order_pair/run{k}.tsv"
     threads: 1
     resources:
         mem_mb=3000,
@@ -371,7 +371,7 @@ rule hopper_order_run:
         "../scripts/run_hopper_order_run.py"
 
 
-rule hopper_order_sensitivity:
+rule tabulate_hopper_order_sensitivity:
     message:
         "Which excess leaves {wildcards.scene} first, over a grid of S and D (gathered runs)"
     input:
@@ -390,9 +390,9 @@ rule hopper_order_sensitivity:
         scheme=HSEG["scheme"],
         code=script_code("gather_hopper_order_sensitivity.py"),
     log:
-        RESULTS + "/{scene}/logs/hopper_order_sensitivity.log",
+        RESULTS + "/{scene}/logs/tabulate_hopper_order_sensitivity.log",
     benchmark:
-        RESULTS + "/{scene}/benchmarks/hopper_order_sensitivity.tsv"
+        RESULTS + "/{scene}/benchmarks/tabulate_hopper_order_sensitivity.tsv"
     threads: 1
     resources:
         mem_mb=1000,
@@ -668,7 +668,7 @@ def ensemble_member_samples(scene, c0):
     return [f"{RESULTS}/{scene}/ensemble/c{c0:g}/m{k}/samples.csv" for k in ENSEMBLE_MEMBERS]
 
 
-use rule hopper_prediction as hopper_ensemble_member with:
+use rule predict_hopper_segregation as run_hopper_ensemble_member with:
     message:
         "Ensemble member {wildcards.member} of {wildcards.scene}, fines {wildcards.c0}"
     output:
@@ -694,9 +694,9 @@ use rule hopper_prediction as hopper_ensemble_member with:
         ensemble={k: ENS[k] for k in ("seed", "diffusivity_factor")},
         code=script_code("run_hopper_ads.py"),
     log:
-        RESULTS + "/{scene}/logs/hopper_ensemble_member/c{c0}_m{member}.log",
+        RESULTS + "/{scene}/logs/run_hopper_ensemble_member/c{c0}_m{member}.log",
     benchmark:
-        RESULTS + "/{scene}/benchmarks/hopper_ensemble_member/c{c0}_m{member}.tsv"
+        RESULTS + "/{scene}/benchmarks/run_hopper_ensemble_member/c{c0}_m{member}.tsv"
     priority: 0
     resources:
         mem_mb=2000,

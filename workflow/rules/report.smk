@@ -38,8 +38,8 @@ def _report_benchmarks(scene):
     b = f"{RESULTS}/{scene}/benchmarks"
     if s["kind"] == "hopper":
         run = gscenes.hopper_run(config, scene)
-        ads = (f"hopper_prediction/c{run['c0']:g}" if run["S"] == "calibrated" else
-               "hopper_ads_run/" + hopper_run_label(run["S"], run["c0"], run["geometry"]))
+        ads = (f"predict_hopper_segregation/c{run['c0']:g}" if run["S"] == "calibrated" else
+               "solve_hopper_segregation/" + hopper_run_label(run["S"], run["c0"], run["geometry"]))
         jobs = {"FEM mesh": "generate_hopper_mesh", "FEM discharge": "solve_hopper_flow",
                 "export": "export_hopper_fields", "ADS run": ads}
     else:

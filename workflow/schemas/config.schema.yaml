@@ -493,7 +493,7 @@ $defs:
       beverloo:
         type: object
         description: >-
-          Beverloo study (rule beverloo_study): steady-phase discharge rate for several outlet
+          Beverloo study (rule run_beverloo_study): steady-phase discharge rate for several outlet
           diameters and the fit W = C rho sqrt(g) (D0 - k d)^n; absent = no study.
         additionalProperties: false
         required: [diameters, k, discharged_fraction]

@@ -1,5 +1,5 @@
 """Which excess leaves a hopper first over a grid of S and D: the rows of the grid's runs
-(rule hopper_order_run, one job per pair, granseg.hopper_ads.order_run) gathered in the
+(rule run_hopper_order_pair, one job per pair, granseg.hopper_ads.order_run) gathered in the
 grid's order (granseg.hopper_ads.order_pairs) into one CSV, a row each."""
 
 import json

@@ -3,7 +3,7 @@ parts of the paper's description measured: where percolation segregates (share w
 surface layer), where the coarse material goes (surface composition on the centre line against
 the wall), and when it leaves (the discharged samples, the excess-weighted mean discharge
 position of the coarse and fines excess, the surface-tracer arrival, and which excess leaves
-first over the grid of S and D of rule hopper_order_sensitivity)."""
+first over the grid of S and D of rule tabulate_hopper_order_sensitivity)."""
 
 import csv
 import json

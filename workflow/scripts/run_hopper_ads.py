@@ -66,7 +66,7 @@ outputs = [sm.output.concentration, sm.output.samples]
 if "reference" in sm.output.keys():
     x = hopper_ads.add_noise(s["fines_ratio"], p["noise"], p["seed"])
     hopper_ads.write_curve_csv(sm.output.reference, s["m_mid"], x, {
-        "source": "synthetic twin made by the model itself (rule hopper_synthetic_twin), not "
+        "source": "synthetic twin made by the model itself (rule generate_synthetic_twin), not "
                   "measured data",
         "kind": "synthetic twin", "percolation_length_m": run["S"],
         "noise": f"Gaussian, standard deviation {p['noise']:g} on x_i/x_f, seed {p['seed']}",

@@ -1,5 +1,5 @@
 """One run of the order-sensitivity grid (granseg.hopper_ads.order_run): the (S, D) pair of
-this job, its row of the grid's table as JSON for rule hopper_order_sensitivity."""
+this job, its row of the grid's table as JSON for rule tabulate_hopper_order_sensitivity."""
 
 import json
 
