@@ -121,3 +121,31 @@ def test_mesh_file_refuses_boundaries_of_another_mesh(tmp_path):
     np.savez(path, **data)
     with pytest.raises(ParameterError, match="boundary 'wall'"):
         read_mesh_file(path)
+
+
+_OPENING = """
+import sys
+import numpy as np
+from granseg.fem import hopper
+cfg = hopper.HopperConfig(mesh_size=0.012, max_stages=0)
+mesh = hopper.read_mesh(sys.argv[2], cfg) if sys.argv[1] == "file" else None
+res = hopper.run_discharge(cfg, mesh=mesh, keep_snapshots=False)
+np.save(sys.argv[3], res.first_state[1])
+"""
+
+
+def test_a_discharge_from_the_file_computes_as_one_that_meshes(tmp_path):
+    """Each in a fresh process, as the workflow runs them: the opened-outlet state on the
+    stored mesh equals, bit for bit, the one on a mesh built in the process (loading gmsh's
+    library changes the last bits of later results, so the reader loads it too)."""
+    import subprocess
+    import sys
+
+    cfg = hopper.HopperConfig(mesh_size=0.012, max_stages=0)
+    hopper.write_mesh(cfg, tmp_path / "initial.vtu")
+    out = {}
+    for mode in ("file", "build"):
+        out[mode] = tmp_path / f"{mode}.npy"
+        subprocess.run([sys.executable, "-c", _OPENING, mode, str(tmp_path / "initial.npz"),
+                        str(out[mode])], check=True)
+    assert np.array_equal(np.load(out["file"]), np.load(out["build"]))

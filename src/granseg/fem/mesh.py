@@ -242,6 +242,12 @@ def read_mesh_file(path) -> tuple[MeshTri, dict, dict, dict]:
         If a boundary's facets do not join the vertices stored with them (the file does not
         hold the mesh it was written from).
     """
+    # Loading gmsh's library changes the last bits of later floating-point results in the
+    # process (the hopper discharge's first pressure field by ~1e-12 Pa, and its later remeshes
+    # with it). A solve that builds its starting mesh has loaded gmsh before its first Newton
+    # solve; one that reads the mesh loads it here, so the two compute the same numbers.
+    import gmsh  # noqa: F401
+
     with np.load(path, allow_pickle=False) as z:
         data = {k: z[k] for k in z.files}
     mesh = MeshTri(data["p"], data["t"])
