@@ -2,116 +2,92 @@
 # results/<hopper>/flow/fields.nc (one flow per hopper, reused by every run), discharged samples
 # x_i/x_f vs M/M_total, the synthetic-twin reference, predictions at the calibrated S and
 # Figs. 8, 10-12 plus the axisymmetric-vs-planar comparison. The S sweep and Fig. 9 are in
-# calibration.smk. A run label is S in mm, the initial fines fraction and the balance
-# (axi | planar), e.g. S2_c0.1_axi; D comes from the configuration (or the flow's shear rate).
-# The paper's hoppers and their parts are the roles of config `paper:`; any other hopper runs
-# only its report's run (granseg.scenes.hopper_run).
+# calibration.smk. Which runs each hopper has, their labels, inputs and targets are planned by
+# granseg.plan.hopper (from the configuration alone); this file holds the rules.
+from granseg.plan import hopper as phopper
 
-HSEG = config["hopper_segregation"]
-HOPPERS = list(PAPER["hopper_scenes"] or [])  # the hoppers of the paper's studies
-CAL_SCENE = PAPER["calibration_scene"]  # S sweep, twin, Figs. 8, 9, 12
-PRED_SCENE = PAPER["prediction_scene"]  # prediction at the calibrated S, Figs. 10-11
-# every FEM hopper, with or without a role
-ALL_HOPPERS = fem_scenes("hopper")
-GEOM_TAG = {"axisymmetric": "axi", "planar": "planar"}
+HSEG = phopper.settings(config)
+HOPPERS = phopper.paper_hoppers(config)  # the hoppers of the paper's studies
+CAL_SCENE = phopper.calibration_scene(config)  # S sweep, twin, Figs. 8, 9, 12
+PRED_SCENE = phopper.prediction_scene(config)  # prediction at the calibrated S, Figs. 10-11
+ALL_HOPPERS = phopper.fem_hoppers(config)  # every FEM hopper, with or without a role
+HOPPER_RUNS = phopper.runs(config)  # {scene: {label: {S, c0, geometry}}}
+# fines fractions of the predictions at the calibrated S per paper hopper (Figs. 10-12)
+PREDICTIONS = phopper.predictions(config)
+# hoppers outside the paper's studies whose report runs at the calibrated S
+CALIBRATED = phopper.calibrated(config)
+# the order variants (granseg.hopper_variants), checked, and their (scene, variant) runs
+ORDER_VARIANTS = phopper.order_variants(config)
+ORDER_REFERENCE = HSEG.get("order_reference")
+ORDER_RUNS = phopper.order_runs(config)
+# prediction ensembles: their settings, (scene, c0) cases and member labels
+ENS = HSEG["ensemble"]
+ENSEMBLE_CASES = phopper.ensemble_cases(config)
+ENSEMBLE_MEMBERS = phopper.ensemble_members(config)
 
 
 def hopper_run_label(S, c0, geometry):
-    return f"S{S * 1e3:g}_c{c0:g}_{GEOM_TAG[geometry]}"
-
-
-def _hopper_runs():
-    """Run table {scene: {label: {S, c0, geometry}}}: the S sweep of the calibration case, for
-    the geometry comparison both balances of every paper hopper at its configured S, and the
-    report's run of every other hopper at its configured S (at the calibrated S the report
-    reads a prediction instead)."""
-    runs = {s: {} for s in ALL_HOPPERS}
-    if CAL_SCENE in runs:
-        for S in config["scenes"][CAL_SCENE].get("calibration", {}).get("percolation_length", []):
-            c0 = HSEG["calibration_fines"]
-            runs[CAL_SCENE][hopper_run_label(S, c0, HSEG["geometry"])] = {
-                "S": S, "c0": c0, "geometry": HSEG["geometry"]}
-    for s in HOPPERS:
-        S = config["scenes"][s]["segregation"]["percolation_length"]
-        c0 = config["scenes"][s]["segregation"]["fines_fractions"][0]
-        for g in GEOM_TAG:
-            runs[s][hopper_run_label(S, c0, g)] = {"S": S, "c0": c0, "geometry": g}
-    for s in ALL_HOPPERS:
-        run = gscenes.hopper_run(config, s)
-        if run["S"] != "calibrated":
-            runs[s].setdefault(hopper_run_label(run["S"], run["c0"], run["geometry"]), run)
-    return runs
-
-
-HOPPER_RUNS = _hopper_runs()
-# predictions at the calibrated S: of the prediction hopper at each of its fines fractions
-# (Figs. 10-11), of the calibration hopper at its fines fractions but the calibration case's
-# (Fig. 12)
-PREDICTIONS = {s: [c for c in config["scenes"][s]["segregation"]["fines_fractions"]
-                   if not (s == CAL_SCENE and c == HSEG["calibration_fines"])] for s in HOPPERS}
-# hoppers outside the paper's studies whose report runs at the calibrated S
-CALIBRATED = [s for s in ALL_HOPPERS if s not in HOPPERS
-              and gscenes.hopper_run(config, s)["S"] == "calibrated"]
+    return phopper.run_label(S, c0, geometry)
 
 
 def hopper_report_samples(scene):
-    """The discharged samples of ``scene``'s report run (granseg.scenes.hopper_run)."""
-    run = gscenes.hopper_run(config, scene)
-    if run["S"] == "calibrated":
-        return _prediction(scene, run["c0"])
-    return hopper_samples(scene, [hopper_run_label(run["S"], run["c0"], run["geometry"])])[0]
+    return phopper.report_samples(config, RESULTS, scene)
 
 
 def hopper_diffusivity(scene, model=None):
-    """Rule params describing D: the configured value, or the shear-rate model's settings
-    (``model`` overrides hopper_segregation.diffusivity.model)."""
-    d = {**HSEG["diffusivity"], **({"model": model} if model else {})}
-    seg = config["scenes"][scene]["segregation"]
-    if d["model"] == "config":
-        return {"model": "config", "value": seg["diffusivity"]}
-    p = config["scenes"][scene]["particles"]
-    return {"model": d["model"], "coefficient": d["coefficient"], "gamma_min": d["gamma_min"],
-            "diameter": 0.5 * (p["d_small"] + p["d_large"]),
-            **{k: d[k] for k in ("floor", "cap") if d.get(k) is not None}}
+    return phopper.diffusivity(config, scene, model)
 
 
 def hopper_reference(scene):
-    """The configured measured reference of ``scene`` or, if none, the pipeline's synthetic twin."""
-    path = config["scenes"][scene].get("reference", {}).get("discharge")
-    if path:
-        return reference_file(path)
-    return [f"{RESULTS}/{scene}/reference/synthetic_twin.csv"]
+    return phopper.reference(config, RESULTS, scene)
 
 
 def hopper_twin_clean(scene):
-    """The synthetic twin's noise-free curve (its model samples), or nothing with a measured
-    reference."""
-    if config["scenes"][scene].get("reference", {}).get("discharge"):
-        return []
-    return [f"{RESULTS}/{scene}/reference/twin_samples.csv"]
+    return phopper.twin_clean(config, RESULTS, scene)
 
 
 def hopper_samples(scene, labels):
-    return [f"{RESULTS}/{scene}/segregation/{r}/samples.csv" for r in labels]
+    return phopper.samples(RESULTS, scene, labels)
 
 
 def hopper_targets():
-    """Final targets of the hopper segregation (Figs. 8-12, geometry comparison, calibration)."""
-    if CAL_SCENE not in HOPPERS:
-        return []
-    out = (figure("fig08") + figure("fig09") + figure("hopper_geometry")
-           + [RESULTS + "/tables/calibration.csv", RESULTS + "/tables/hopper_geometry.csv",
-              RESULTS + "/tables/calibration_coverage.csv"])
-    if ENSEMBLE_CASES:
-        out.append(RESULTS + "/tables/ensemble_bands.csv")
-    if PRED_SCENE in HOPPERS:
-        out += figure("fig10") + figure("fig11")
-    if PREDICTIONS.get(CAL_SCENE):
-        out += figure("fig12")
-    if ORDER_VARIANTS:
-        out += [RESULTS + "/tables/hopper_order_variants.csv"] + figure("hopper_order_variants")
-    out += figure("hopper_flow_diagnosis") + [RESULTS + "/tables/hopper_flow_diagnosis.csv"]
-    return out
+    return phopper.targets(config, RESULTS)
+
+
+def _prediction(scene, c0):
+    return phopper.prediction(RESULTS, scene, c0)
+
+
+def _refined_prediction():
+    return phopper.refined_prediction(config, RESULTS)
+
+
+def _geometry_runs():
+    return phopper.geometry_runs(config)
+
+
+def _order_sensitivity(scene):
+    return phopper.order_sensitivity(config, scene)
+
+
+def _order_pairs(scene):
+    return phopper.order_pairs(config, scene)
+
+
+def _curve_inputs(fig):
+    return phopper.curve_inputs(config, RESULTS, fig)
+
+
+def _sweep_labels():
+    return phopper.sweep_labels(config)
+
+
+def order_variant_files():
+    return phopper.order_variant_files(config, RESULTS)
+
+
+def ensemble_member_samples(scene, c0):
+    return phopper.ensemble_member_samples(config, RESULTS, scene, c0)
 
 
 
@@ -244,27 +220,6 @@ use rule predict_hopper_segregation as predict_hopper_segregation_refined with:
         runtime=60,
 
 
-def _refined_prediction():
-    """The Fig. 10 grid check's run (empty when ``surface_tracer.grid_refine`` is 1)."""
-    k = HSEG["surface_tracer"]["grid_refine"]
-    if k == 1:
-        return []
-    c0 = PREDICTIONS[PRED_SCENE][0]
-    return [f"{RESULTS}/{PRED_SCENE}/prediction/c{c0:g}_refine{k}/concentration.nc"]
-
-
-def _prediction(scene, c0):
-    return f"{RESULTS}/{scene}/prediction/c{c0:g}/samples.csv"
-
-
-def _geometry_runs():
-    out = {}
-    for s in HOPPERS:
-        S = config["scenes"][s]["segregation"]["percolation_length"]
-        c0 = config["scenes"][s]["segregation"]["fines_fractions"][0]
-        out[s] = [hopper_run_label(S, c0, g) for g in GEOM_TAG]
-    return out
-
 
 rule compare_hopper_geometry:
     message:
@@ -323,23 +278,6 @@ rule trace_hopper_surface:
     script:
         "../scripts/run_hopper_tracer.py"
 
-
-def _order_sensitivity(scene):
-    """Rule params of the (S, D) grid of :func:`granseg.hopper_ads.order_sensitivity`."""
-    o = HSEG["surface_tracer"]["order_sensitivity"]
-    seg = config["scenes"][scene]["segregation"]
-    S = o["percolation_length"] or config["scenes"][CAL_SCENE]["calibration"]["percolation_length"]
-    return {"percolation_length": list(S),
-            "diffusivity": [f * seg["diffusivity"] for f in o["diffusivity_factors"]],
-            "initial_fines": seg["fines_fractions"][0]}
-
-
-def _order_pairs(scene):
-    """The (S, D) pairs of the grid, one run_hopper_order_pair job each (index k), in the order of
-    granseg.hopper_ads.order_pairs (S outer; the gather checks it; not imported here, which
-    would load the solver into every DAG build)."""
-    g = _order_sensitivity(scene)
-    return [(float(S), float(D)) for S in g["percolation_length"] for D in g["diffusivity"]]
 
 
 rule run_hopper_order_pair:
@@ -465,78 +403,12 @@ rule plot_hopper_curves:
         "../scripts/plot_hopper_curves.py"
 
 
-def _curve_inputs(fig):
-    """Samples, references and plot description of Figs. 8, 11 and 12."""
-    if fig == "08":
-        labels = list(_sweep_labels())
-        return {"samples": hopper_samples(CAL_SCENE, labels),
-                "reference": hopper_reference(CAL_SCENE),
-                "spec": {"title": f"{CAL_SCENE}, x_f = {HSEG['calibration_fines']:g}: S sweep",
-                         "labels": [f"S = {HOPPER_RUNS[CAL_SCENE][r]['S'] * 1e3:g} mm"
-                                    for r in labels], "panels": [len(labels)],
-                         "percolation_lengths": [HOPPER_RUNS[CAL_SCENE][r]["S"] for r in labels],
-                         "posterior_band": {"draws": 400, "seed": ENS["seed"],
-                                            "level": ENS["level"]}}}
-    if fig == "11":
-        pred = config["scenes"][PRED_SCENE]
-        c0 = PREDICTIONS[PRED_SCENE][0]
-        ref = pred.get("reference", {}).get("discharge")
-        s_cal = config["scenes"][CAL_SCENE]["segregation"]["percolation_length"]
-        other = hopper_run_label(s_cal, HSEG["calibration_fines"], HSEG["geometry"])
-        return {"samples": [_prediction(PRED_SCENE, c0)] + hopper_samples(CAL_SCENE, [other]),
-                "reference": reference_file(ref),
-                "spec": {"title": f"{PRED_SCENE}, x_f = {c0:g}: prediction at the calibrated S",
-                         "labels": [f"{pred['geometry']['half_angle']:g} deg (mass flow), "
-                                    "calibrated S",
-                                    f"{CAL_SCENE} (funnel flow), S = {s_cal * 1e3:g} mm"],
-                         "panels": [2], "bands": [f"{PRED_SCENE}/c{c0:g}", None]}}
-    cs = PREDICTIONS[CAL_SCENE]
-    ref = config["scenes"][CAL_SCENE].get("reference", {}).get("discharge")
-    return {"samples": [_prediction(CAL_SCENE, c) for c in cs], "reference": reference_file(ref),
-            "spec": {"title": f"{CAL_SCENE}: predictions at the calibrated S",
-                     "labels": [f"x_f = {c:g}" for c in cs], "panels": [1] * len(cs),
-                     "bands": [f"{CAL_SCENE}/c{c:g}" for c in cs]}}
-
-
-def _sweep_labels():
-    c0 = HSEG["calibration_fines"]
-    return [hopper_run_label(S, c0, HSEG["geometry"])
-            for S in config["scenes"][CAL_SCENE].get("calibration", {}).get("percolation_length", [])]
-
-
-
 # Which excess leaves first per variant (granseg.hopper_variants; issue 13 items 2-5): one ADS
 # discharge per paper hopper and configured variant (scheme, balance, shear measure, D model,
 # fill) at the calibrated S and the scene's first fines fraction; the table collects the rows
 # with the flow diagnosis's surface-slope measure per scene, the figure the sample curves.
 # A variant set to null in an override configuration is left out; `scenes` (default: every
 # paper hopper) says which hoppers run it.
-def _order_variants():
-    out = {}
-    for name, v in (HSEG.get("order_variants") or {}).items():
-        if v is None:
-            continue
-        fill = v.get("fill", "well_mixed")
-        out[name] = {"scheme": v["scheme"], "geometry": v["geometry"], "fill": fill,
-                     "heap_amplitude": (HSEG["heap_fill"]["amplitude"] if fill == "heap"
-                                        else None),
-                     "shear": v.get("shear", "dvx_dy"),
-                     "diffusivity": v.get("diffusivity", "config"),
-                     "scenes": list(v.get("scenes") or HOPPERS)}
-    return out
-
-
-hopper_variants.check_config(config)
-ORDER_VARIANTS = _order_variants()
-ORDER_REFERENCE = HSEG.get("order_reference")
-ORDER_RUNS = [(s, v) for s in HOPPERS for v, spec in ORDER_VARIANTS.items()
-              if s in spec["scenes"]]
-
-
-def order_variant_files():
-    return [f"{RESULTS}/{s}/variants/{v}/order.json" for s, v in ORDER_RUNS]
-
-
 rule run_hopper_order_variant:
     message:
         "Order variant {wildcards.variant} of {wildcards.scene}: which excess leaves first"
@@ -659,15 +531,6 @@ rule diagnose_hopper_flow:
 # (hopper_segregation.ensemble), one job each, on the flow grid coarsened ensemble.coarsen
 # times; the "central" member is the prediction at the calibrated S and configured D on that
 # grid (the grid's effect on the central curve).
-ENS = HSEG["ensemble"]
-ENSEMBLE_CASES = [(s, c) for s in HOPPERS for c in PREDICTIONS.get(s, [])]
-ENSEMBLE_MEMBERS = [str(k) for k in range(ENS["members"])]
-
-
-def ensemble_member_samples(scene, c0):
-    return [f"{RESULTS}/{scene}/ensemble/c{c0:g}/m{k}/samples.csv" for k in ENSEMBLE_MEMBERS]
-
-
 use rule predict_hopper_segregation as run_hopper_ensemble_member with:
     message:
         "Ensemble member {wildcards.member} of {wildcards.scene}, fines {wildcards.c0}"
