@@ -1,6 +1,7 @@
 # Shared definitions: the roles of the paper's studies, the run tables built from the
 # configuration, wildcard constraints, the code hash of each rule's script and the list of final
-# targets. The logic itself is in granseg.config, granseg.scenes and granseg.provenance. No rule
+# targets. The logic itself is in granseg.config, granseg.scenes, granseg.provenance and
+# granseg.plan (the run tables, inputs and targets the rules read). No rule
 # names a scene: the paper's studies read the roles of config `paper:`.
 import functools
 import re
@@ -11,6 +12,8 @@ from granseg import drum_ensemble as gens
 from granseg import hopper_variants
 from granseg import provenance
 from granseg import scenes as gscenes
+from granseg.plan import fem as pfem
+from granseg.plan import files as pfiles
 
 gconfig.check_consistency(config)
 gscenes.check(config)
@@ -42,7 +45,7 @@ TABLE_RUNS = [r for r, v in DRUM_RUNS.items() if set(v["roles"]) - {"ensemble", 
 # every scaled ADS grid some drum run reads a flow field on (grid study, Fig. 5 run)
 SCALED_GRIDS = sorted({gconfig.grid_label(r["grid_factor"]) for r in DRUM_RUNS.values()
                        if r["grid_factor"] != 1.0})
-FIGURE_FORMATS = ["png", "pdf"]
+FIGURE_FORMATS = pfiles.FIGURE_FORMATS
 
 
 def _alternatives(values):
@@ -51,8 +54,7 @@ def _alternatives(values):
 
 
 def scenes_with_flow_source(source):
-    """Names of the scenes whose flow field comes from ``source`` (lens, fem)."""
-    return [name for name, s in config["scenes"].items() if s["flow"]["source"] == source]
+    return pfem.scenes_with_flow_source(config, source)
 
 
 @functools.cache
@@ -82,17 +84,11 @@ def concentration(runs, scene=DRUM_SCENE):
 
 
 def reference_file(path):
-    """``[path]`` when a reference data file is configured, ``[]`` when none is (null)."""
-    if not path:
-        return []
-    if not Path(path).is_file():
-        raise ValueError(f"config: reference data file {path!r} does not exist")
-    return [path]
+    return pfiles.reference_file(path)
 
 
 def figure(name):
-    """The PNG and PDF of a figure under results/figures."""
-    return [f"{RESULTS}/figures/{name}.{ext}" for ext in FIGURE_FORMATS]
+    return pfiles.figure(RESULTS, name)
 
 
 def headline_inputs():
