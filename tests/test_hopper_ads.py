@@ -206,3 +206,12 @@ def test_order_sensitivity_runs_every_pair_and_finds_which_excess_leaves_first(v
 def test_order_sensitivity_without_values_is_refused(vessel):
     with pytest.raises(ParameterError, match="S and D values"):
         hopper_ads.order_sensitivity(vessel, [], [1e-8], initial_fines=0.2)
+
+
+@pytest.mark.parametrize("factor", [0, 1.5, -2])
+def test_refinement_factor_must_be_a_positive_integer(vessel, factor):
+    with pytest.raises(ParameterError, match="refinement factor must be a positive integer"):
+        hopper_ads.refine_flow(vessel, factor)
+    with pytest.raises(ParameterError, match="coarsening factor must be a positive integer"):
+        hopper_ads.coarsen_flow(vessel, factor)
+    assert hopper_ads.refine_flow(vessel, 1.0).x.size == vessel.x.size  # a whole float is 1

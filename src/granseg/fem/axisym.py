@@ -281,25 +281,26 @@ class AxisymFlow:
                 fixed[d] = vals
                 is_fixed[d] = True
         rows, cols, vals = [], [], []
+
+        def unit_columns(dofs, col):
+            """Append one unit column per dof of ``dofs`` (free components), numbered from
+            ``col``; the next column number."""
+            for d in dofs:
+                rows.append(d)
+                cols.append(col)
+                vals.append(1.0)
+                col += 1
+            return col
+
         col = 0
         for d0 in range(0, self.nu, 2):
             pair = (d0, d0 + 1)
             if is_fixed[d0] or is_fixed[d0 + 1]:
-                if not (is_fixed[d0] and is_fixed[d0 + 1]):
-                    for d in pair:
-                        if not is_fixed[d]:
-                            rows.append(d)
-                            cols.append(col)
-                            vals.append(1.0)
-                            col += 1
+                col = unit_columns([d for d in pair if not is_fixed[d]], col)
                 continue
             ns = normals.get(d0)
             if not ns:
-                for d in pair:
-                    rows.append(d)
-                    cols.append(col)
-                    vals.append(1.0)
-                    col += 1
+                col = unit_columns(pair, col)
                 continue
             nmat = np.array(ns)
             rank = np.linalg.matrix_rank(nmat, tol=1e-3)

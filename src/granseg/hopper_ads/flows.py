@@ -35,15 +35,21 @@ def section_flow(flow, geometry: str = "axisymmetric") -> xr.Dataset:
     return ds
 
 
+def _whole_factor(factor, what: str) -> int:
+    """``factor`` as an int, or a ParameterError naming the ``what`` factor unless it is a whole
+    number >= 1."""
+    if int(factor) != factor or factor < 1:
+        raise ParameterError(f"{what} factor must be a positive integer, got {factor!r}")
+    return int(factor)
+
+
 def refine_flow(flow, factor: int) -> xr.Dataset:
     """The flow on a grid ``factor`` times finer in x and y (integer >= 1), for a reference run.
 
     Velocities and material fraction are interpolated linearly (constant beyond the outermost
     centres); a fine cell is an outlet cell when its parent coarse cell is.
     """
-    if int(factor) != factor or factor < 1:
-        raise ParameterError(f"refinement factor must be a positive integer, got {factor!r}")
-    factor = int(factor)
+    factor = _whole_factor(factor, "refinement")
     ds = open_flow(flow)
     if factor == 1:
         return ds
@@ -83,9 +89,7 @@ def coarsen_flow(flow, factor: int) -> xr.Dataset:
     mean, its velocity the material-weighted block mean (plain mean in an empty block), and it
     is an outlet cell when any of its cells is.
     """
-    if int(factor) != factor or factor < 1:
-        raise ParameterError(f"coarsening factor must be a positive integer, got {factor!r}")
-    factor = int(factor)
+    factor = _whole_factor(factor, "coarsening")
     ds = open_flow(flow)
     if factor == 1:
         return ds
