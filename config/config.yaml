@@ -334,6 +334,9 @@ hopper_segregation:
                                  #   scheme (null = scheme above), geometry (balance), and
                                  #   optionally fill (well_mixed, the paper | heap), shear
                                  #   (dvx_dy, the paper's |dv_x/dy| | magnitude, sqrt(2 D:D)),
+                                 #   direction (gravity, the paper's eq. 5 | shear_normal,
+                                 #   along (g.n) n with n normal to the streamlines: Gray &
+                                 #   Thornton 2005; Fan et al. 2014; finite-volume schemes),
                                  #   diffusivity (config, the scene's D | shear_field,
                                  #   A gamma(x, t) d^2 with diffusivity.coefficient below),
                                  #   scenes (default: every paper hopper). The paper's own
@@ -353,6 +356,8 @@ hopper_segregation:
                                  #   the flux variant of the largest order gap (coarse mean
                                  #   closest to before the fines mean) at 15 deg [measured on
                                  #   the 15 deg flow of a full run]
+    gt-axi: {scheme: null, geometry: axisymmetric, direction: shear_normal,
+             scenes: [hopper15, hopper55]}  # Gray-Thornton percolation direction (issue 13)
   order_reference: default-axi   # the variant that is the paper's model in the order figure
                                  #   (paper flux, well-mixed fill); must run on every paper hopper
   heap_fill:                     # heap-filled load of the order variants (granseg.filling):

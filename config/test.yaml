@@ -95,8 +95,9 @@ hopper_segregation:
     diffusivity_factor: 2.0
     level: 0.9
   snapshot_fractions: [0.0, 0.05, 0.1]
-  order_variants:                # four of the full list: the paper's model and the heap fill on
-                                 #   both hoppers, each flux variant once (15 deg)
+  order_variants:                # five of the full list: the paper's model and the heap fill on
+                                 #   both hoppers, each flux variant once (15 deg), the
+                                 #   Gray-Thornton direction on both hoppers
     default-planar: null
     upwind-axi: null
     heap-dfield-axi: null

@@ -289,7 +289,7 @@ def test_fused_step_is_the_reference_step_bit_for_bit(scheme, case):
         t = 0.1 + k * dt
         tm = t + 0.5 * dt
         rb = fv_kernels.fv_step(b, st.invm, st.act, problem.at(problem.Fx, tm), st.Kx,
-                                problem.at(problem.Fy, tm), st.Ky, problem.at(st.Wy, tm),
+                                st.no_wx, problem.at(problem.Fy, tm), st.Ky, problem.at(st.Wy, tm),
                                 st.no_sink, problem.grid.periodic_x, st.scheme.order,
                                 st.scheme.lim, dt, st.scheme.stages, *work)
         ra = st.step(a, t, dt)

@@ -66,6 +66,8 @@ def test_merge_is_snakemakes_merge():
          ["invariant-axi.shear", "'gradient'"]),
         ("hopper_segregation.order_variants.dfield-axi.diffusivity", "shear",
          ["dfield-axi.diffusivity", "'shear'"]),
+        ("hopper_segregation.order_variants.gt-axi.direction", "normal",
+         ["gt-axi.direction", "'normal'"]),
         ("hopper_segregation.heap_fill.amplitude", 1.5, ["heap_fill.amplitude", "1.5"]),
     ],
 )
@@ -119,6 +121,7 @@ def test_order_variants_accept_every_ingredient_and_a_null_variant_is_left_out()
     assert v["default-planar"] is None  # switched off by the test config
     assert v["heap-axi"]["fill"] == "heap" and v["invariant-axi"]["shear"] == "magnitude"
     assert v["dfield-axi"]["diffusivity"] == "shear_field"
+    assert v["gt-axi"]["direction"] == "shear_normal"
     on = [k for k, x in v.items() if x is not None]
-    assert cfg["hopper_segregation"]["order_reference"] in on and len(on) == 4
+    assert cfg["hopper_segregation"]["order_reference"] in on and len(on) == 5
     gconfig.validate(with_value("hopper_segregation.order_variants", None))

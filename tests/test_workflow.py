@@ -73,15 +73,17 @@ def test_dry_run_of_test_config_plans_the_whole_dag(workdir):
            "plot_figure_05": 1, "plot_figure_06": 1, "plot_figure_07": 1, "all": 1}
     assert {k: v for k, v in jobs.items() if k in ads} == ads
     # issue 13: the order variants of the test config, the paper's model and the heap fill on
-    # both hoppers, the two flux variants on the 15 deg one; their table and figure
-    order = {"run_hopper_order_variant": 6, "tabulate_hopper_order_variants": 1,
+    # both hoppers, the two flux variants on the 15 deg one, the Gray-Thornton direction on
+    # both; their table and figure
+    order = {"run_hopper_order_variant": 8, "tabulate_hopper_order_variants": 1,
              "plot_hopper_order_variants": 1, "diagnose_hopper_flow": 1}
     assert {k: v for k, v in jobs.items() if k in order} == order
 
 
 def test_order_variant_scenes_and_null_variants_set_the_planned_runs(workdir):
     one = write_config(workdir, "order.yaml", {"hopper_segregation": {"order_variants": {
-        "heap-axi": None, "invariant-axi": None, "dfield-axi": {"scenes": ["hopper55"]}}}})
+        "heap-axi": None, "invariant-axi": None, "gt-axi": None,
+        "dfield-axi": {"scenes": ["hopper55"]}}}})
     jobs = planned(workdir, "results-test/tables/hopper_order_variants.csv",
                    "--configfile", "config/test.yaml", one)
     assert jobs["run_hopper_order_variant"] == 3  # default-axi x 2, dfield-axi on 55 deg only

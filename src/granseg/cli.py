@@ -58,6 +58,9 @@ def _ads_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--dt", type=float, help="fixed time step, s (default: from stability)")
     p.add_argument("--shear", default="dvx_dy", choices=("dvx_dy", "magnitude"),
                    help="shear rate: |dvx/dy| (paper eq. 3) or sqrt(2 D:D)")
+    p.add_argument("--direction", default="gravity", choices=("gravity", "shear_normal"),
+                   help="percolation along gravity (paper eq. 5) or along the gravity component "
+                   "normal to the local shear plane (Gray-Thornton; finite-volume schemes)")
     p.add_argument("--steady-tol", type=float, metavar="TOL",
                    help="stop once max|dc/dt| <= TOL (1/s)")
     p.add_argument("--steady-solver", default="explicit", choices=("explicit", "implicit"),
@@ -82,7 +85,7 @@ def _ads_run(args) -> int:
         args.flow, args.output, diffusivity=args.diffusivity,
         percolation_length=args.percolation_length, initial_fines=c0, t_end=args.t_end,
         output_every=args.output_every, scheme=args.scheme, dt=args.dt, shear=args.shear,
-        steady_tol=args.steady_tol, progress=not args.quiet,
+        direction=args.direction, steady_tol=args.steady_tol, progress=not args.quiet,
         material_threshold=args.material_threshold, steady_solver=args.steady_solver,
     )
     if not args.quiet:

@@ -11,7 +11,9 @@ paper's clipping scheme need not). Rows of several runs make
 ``results/tables/hopper_order_variants.csv`` (:func:`write_table`).
 
 Variants: the ADS scheme and balance; the flux's shear measure (the paper's ``|dv_x/dy|`` or
-the invariant ``sqrt(2 D:D)``) and diffusivity (the configured constant or the field
+the invariant ``sqrt(2 D:D)``), its direction (along gravity, the paper, or along the gravity
+component normal to the local shear plane, Gray & Thornton 2005, Fan et al. 2014) and
+diffusivity (the configured constant or the field
 ``A gamma d^2``); the fill (well mixed, the paper, or heap filled,
 :func:`granseg.filling.heap_fill`). Each row names its flow, flux, scheme, balance and fill,
 so further variants add rows, not columns. The table adds per scene the ``M/M_total`` at which
@@ -30,8 +32,9 @@ from granseg import io as gio
 from granseg.errors import ContractError, ParameterError
 
 COLUMNS = ("scene", "variant", "flow", "flux", "scheme", "balance", "fill", "shear",
-           "diffusivity_model", "heap_amplitude", "percolation_length_m", "diffusivity_m2_per_s",
-           "initial_fines", "first", "order_gap", "best_match", "fines_excess", "coarse_excess",
+           "direction", "diffusivity_model", "heap_amplitude", "percolation_length_m",
+           "diffusivity_m2_per_s", "initial_fines", "first", "order_gap", "best_match",
+           "fines_excess", "coarse_excess",
            "fines_excess_mean_m", "coarse_excess_mean_m", "max_abs_deviation_before_half",
            "samples_cover", "m_slope_reaches_repose", "max_surface_slope_deg",
            "repose_angle_deg", "fines_relative_change", "coarse_relative_change",
@@ -40,26 +43,30 @@ COLUMNS = ("scene", "variant", "flow", "flux", "scheme", "balance", "fill", "she
 CONSERVATION_TOL = 1e-12
 #: Flux ingredients as the table names them.
 SHEAR_NAMES = {"dvx_dy": "|dv_x/dy| (paper eq. 3)", "magnitude": "sqrt(2 D:D) (invariant)"}
+DIRECTION_NAMES = {"gravity": "along gravity",
+                   "shear_normal": "along (g.n) n, n normal to the streamlines (Gray-Thornton)"}
 DIFFUSIVITY_NAMES = {"config": "D constant (configured)",
                      "shear_field": "D = A gamma(x, t) d^2 (field)"}
 
 
-def flux_name(shear: str, diffusivity_model: str) -> str:
-    """The flux column: eq. 5 with its shear measure, along gravity, and its D model."""
-    return (f"eq. 5: S {SHEAR_NAMES[shear]} along gravity; "
+def flux_name(shear: str, diffusivity_model: str, direction: str = "gravity") -> str:
+    """The flux column: eq. 5 with its shear measure, its direction and its D model."""
+    return (f"eq. 5: S {SHEAR_NAMES[shear]} {DIRECTION_NAMES[direction]}; "
             f"{DIFFUSIVITY_NAMES[diffusivity_model]}")
 
 
 def run_discharge(flow, *, diffusivity, percolation_length: float, initial_fines: float,
                   geometry: str = "axisymmetric", output_every: float = 0.05,
                   scheme: str | None = None, shear: str = "dvx_dy", fill: dict | None = None,
-                  progress=None) -> xr.Dataset:
+                  progress=None, direction: str = "gravity") -> xr.Dataset:
     """:func:`granseg.hopper_ads.run_discharge` with the flux's shear measure and the fill.
 
     ``shear`` goes to :func:`granseg.ads.solve` (``dvx_dy``, the paper's ``|dv_x/dy|``, or
-    ``magnitude``, ``sqrt(2 D:D)``). ``initial_fines`` is the load's fines fraction (a number)
-    and ``fill`` how it is laid out (:func:`granseg.filling.initial_fines`: ``None`` or
-    ``{"model": "well_mixed"}``, or ``{"model": "heap", "amplitude": a}``, the heap-filled
+    ``magnitude``, ``sqrt(2 D:D)``), and so does ``direction`` (``gravity``, the paper, or
+    ``shear_normal``, the Gray-Thornton direction). ``initial_fines`` is the load's fines
+    fraction (a number) and ``fill`` how it is laid out
+    (:func:`granseg.filling.initial_fines`: ``None`` or ``{"model": "well_mixed"}``, or
+    ``{"model": "heap", "amplitude": a}``, the heap-filled
     load on the flow's first material field under ``geometry``'s balance, which holds the
     same fines). The result records ``initial_fines`` as the load's fraction (the excesses are
     measured against it) and ``initial_fill`` (:func:`granseg.filling.describe`).
@@ -78,7 +85,8 @@ def run_discharge(flow, *, diffusivity, percolation_length: float, initial_fines
     kw = {} if scheme is None else {"scheme": scheme}
     out = ads.solve(ds, diffusivity=diffusivity, percolation_length=percolation_length,
                     initial_fines=c0, t_end=float(ds.time.values[-1]),
-                    output_every=output_every, shear=shear, progress=progress, **kw)
+                    output_every=output_every, shear=shear, progress=progress,
+                    direction=direction, **kw)
     out.attrs.update(hopper_geometry_treatment=geometry, initial_fines=float(initial_fines),
                      initial_fill=filling.describe(fill))
     return out

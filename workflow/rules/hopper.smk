@@ -506,9 +506,10 @@ def _sweep_labels():
 
 
 # Which excess leaves first per variant (granseg.hopper_variants; issue 13 items 2-5): one ADS
-# discharge per paper hopper and configured variant (scheme, balance, shear measure, D model,
-# fill) at the calibrated S and the scene's first fines fraction; the table collects the rows
-# with the flow diagnosis's surface-slope measure per scene, the figure the sample curves.
+# discharge per paper hopper and configured variant (scheme, balance, shear measure,
+# percolation direction, D model, fill) at the calibrated S and the scene's first fines
+# fraction; the table collects the rows with the flow diagnosis's surface-slope measure per
+# scene, the figure the sample curves.
 # A variant set to null in an override configuration is left out; `scenes` (default: every
 # paper hopper) says which hoppers run it.
 def _order_variants():
@@ -521,6 +522,7 @@ def _order_variants():
                      "heap_amplitude": (HSEG["heap_fill"]["amplitude"] if fill == "heap"
                                         else None),
                      "shear": v.get("shear", "dvx_dy"),
+                     "direction": v.get("direction", "gravity"),
                      "diffusivity": v.get("diffusivity", "config"),
                      "scenes": list(v.get("scenes") or HOPPERS)}
     return out

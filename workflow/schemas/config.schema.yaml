@@ -140,8 +140,8 @@ properties:
         type: [object, "null"]
         description: >-
           Variants of the hopper order study (rule run_hopper_order_variant), by label: the ADS
-          scheme (null = scheme above), the balance, the fill, the flux's shear measure and D
-          model, and the hoppers of each; rows of results/tables/hopper_order_variants.csv.
+          scheme (null = scheme above), the balance, the fill, the flux's shear measure,
+          direction and D model, and the hoppers of each; rows of results/tables/hopper_order_variants.csv.
           Empty, null or absent = no table; a variant set to null is left out.
         additionalProperties:
           type: [object, "null"]
@@ -154,6 +154,10 @@ properties:
                    description: "Initial fill: well mixed (paper) or heap filled (heap_fill)."}
             shear: {enum: [dvx_dy, magnitude],
                     description: "Shear rate of the flux: |dv_x/dy| (paper) or sqrt(2 D:D)."}
+            direction: {enum: [gravity, shear_normal],
+                        description: "Percolation direction: along gravity (paper) or along
+                          the gravity component normal to the local shear plane
+                          (Gray-Thornton; finite-volume schemes only)."}
             diffusivity: {enum: [config, shear_field],
                           description: "D: the scene's configured value or A gamma(x, t) d^2."}
             scenes:

@@ -1,6 +1,6 @@
-"""One ADS discharge of a hopper with a stated variant (scheme, balance, shear measure, D model,
-fill) at the calibrated S: which excess leaves first, both species' balances and the sample
-curve (granseg.hopper_variants.order_measures)."""
+"""One ADS discharge of a hopper with a stated variant (scheme, balance, shear measure,
+percolation direction, D model, fill) at the calibrated S: which excess leaves first, both
+species' balances and the sample curve (granseg.hopper_variants.order_measures)."""
 
 import json
 import time
@@ -29,17 +29,20 @@ else:  # shear_field
                                                cap=d.get("cap"))
     how = (f"field A gamma(x, t) d^2 with A = {d['coefficient']:g}, d = {d['diameter']:.4g} m: "
            f"D min / mean / max {st['D_min']:.3g} / {st['D_mean']:.3g} / {st['D_max']:.3g} m2/s")
-log.info("%s, variant %s: scheme %s, %s balance, shear %s, D %s, fill %s, S = %.4g m, x_f = %g",
-         sm.wildcards.scene, sm.wildcards.variant, scheme, v["geometry"], v["shear"], how,
+direction = v.get("direction", "gravity")
+log.info("%s, variant %s: scheme %s, %s balance, shear %s, direction %s, D %s, fill %s, "
+         "S = %.4g m, x_f = %g",
+         sm.wildcards.scene, sm.wildcards.variant, scheme, v["geometry"], v["shear"], direction,
+         how,
          filling.describe(fill), S, p["initial_fines"])
 ds = hopper_variants.run_discharge(
     flow, diffusivity=D, percolation_length=S, initial_fines=p["initial_fines"],
     geometry=v["geometry"], output_every=p["output_every"], scheme=scheme, shear=v["shear"],
-    fill=fill, progress=Progress(log.info))
+    fill=fill, progress=Progress(log.info), direction=direction)
 row = {"scene": sm.wildcards.scene, "variant": sm.wildcards.variant, "flow": "fem",
-       "flux": hopper_variants.flux_name(v["shear"], d["model"]), "scheme": scheme,
+       "flux": hopper_variants.flux_name(v["shear"], d["model"], direction), "scheme": scheme,
        "balance": v["geometry"], "fill": ds.attrs["initial_fill"], "shear": v["shear"],
-       "diffusivity_model": d["model"],
+       "direction": direction, "diffusivity_model": d["model"],
        "heap_amplitude": v["heap_amplitude"] if v["fill"] == "heap" else 0.0,
        "percolation_length_m": S, "diffusivity_m2_per_s": float(ds.attrs["diffusivity_m2_per_s"]),
        "diffusivity_source": how, "initial_fines": p["initial_fines"],

@@ -43,9 +43,15 @@ class FiniteVolumeScheme:
     diffusivity field, ``K`` of each face is ``D_face A / h`` with ``D_face`` the harmonic mean
     of its two cells (:meth:`granseg.ads.grid.Grid.face_conductances`), so the bound uses the
     local ``D``.
+    With the ``shear_normal`` direction the x-faces carry a signed percolation conductance
+    ``Wx`` too (fines from the donor, ``W c_donor (1 - c_receiver)``), and the bound adds
+    ``b (|Wx_left| + |Wx_right|)`` (a cell may give to both x-neighbours) to the W term.
     """
 
     uses_projection = True
+    #: percolation directions the scheme supports (:data:`granseg.ads.grid.DIRECTIONS`): the
+    #: ``shear_normal`` x-face percolation is the y-face flux transposed (same face values)
+    directions = ("gravity", "shear_normal")
 
     def __init__(self, name, *, order: int, stages: int, limiter: str = "vanleer",
                  description: str = ""):
@@ -93,6 +99,9 @@ class FVStepper:
                 self.Kx_t, self.Ky_t = np.array(kx), np.array(ky)
                 self.Kx, self.Ky = self.Kx_t.max(axis=0), self.Ky_t.max(axis=0)
         self.Wy = p.S * p.gy * g.Ay[None]
+        #: signed x-face percolation conductances (shear_normal direction) or None
+        self.Wx = None if p.gx is None else p.S * p.gx * g.Ax[None]
+        self.no_wx = np.zeros((0, 0))
         self.act = p.active.astype(np.uint8)
         self.invm = np.where(p.active, 1.0 / g.V, 0.0)
         self.zero_sink = np.zeros(g.shape)
@@ -105,12 +114,17 @@ class FVStepper:
             samples += [(fb[0] + g_[0], fb[1] + g_[1]) for _, fb, g_, _ in p.parts.values()]
         else:
             samples = list(zip(p.Fx, p.Fy, strict=True))
+        wx_all = None if self.Wx is None else np.abs(self.Wx).max(axis=0)
         for k, (fx_k, fy_k) in enumerate(samples):
             kw = min(k, p.nt - 1) if p.parts is None else 0
             absF = _cell_sum(g, np.abs(fx_k), np.abs(fy_k))
             K = _cell_sum(g, self.Kx, self.Ky)
             Wk = self.Wy[kw] if p.parts is None else self.Wy.max(axis=0)
             W = np.maximum(Wk[:-1, :], Wk[1:, :])
+            if self.Wx is not None:
+                # a cell can be the donor of both x-faces: their sum
+                wx_k = np.abs(self.Wx[kw]) if p.parts is None else wx_all
+                W = W + wx_k[:, :-1] + wx_k[:, 1:]
             rate = a * absF + K + b * W
             with np.errstate(divide="ignore"):
                 lim = np.where(p.active & (rate > 0), g.V / np.where(rate > 0, rate, 1.0), np.inf)
@@ -143,7 +157,7 @@ class FVStepper:
         self.fb = np.zeros(nx + 1)
         self.dqx = np.zeros((s, 2, nx))
         self.fyrow = np.zeros((s, 2, nx))
-        self.frow = np.zeros((3, nx + 1))
+        self.frow = np.zeros((4, nx + 1))
         #: ``(min, max)`` of the material concentrations after the last step
         self.last_bounds = None
 
@@ -158,9 +172,11 @@ class FVStepper:
         tm = t + 0.5 * dt  # coefficients frozen at the midpoint keep SSPRK(s,2) second order
         # the bracketing samples and the weight go to the kernel, which interpolates row by row
         k0, k1, a = p.weights(tm)
+        wx0, wx1 = ((self.no_wx, self.no_wx) if self.Wx is None
+                    else (self.Wx[k0], self.Wx[k1]))
         rate, lo, hi = fv_kernels.fv_step_fused(
             c, self.rings, self.act, self.ox8, self.oy8, p.Fx[k0], p.Fx[k1], p.Fy[k0], p.Fy[k1],
-            self.Wy[k0], self.Wy[k1], a, self.kx, self.ky, self.invv,
+            self.Wy[k0], self.Wy[k1], wx0, wx1, a, self.kx, self.ky, self.invv,
             p.grid.periodic_x, self.scheme.order, self.scheme.lim, dt, self.scheme.stages,
             self.sx, self.sy, self.fb, self.dqx, self.fyrow, self.frow,
         )
@@ -243,9 +259,10 @@ class FVVariableStepper(FVStepper):
             g.periodic_x, self.fill, self.Kxf, self.Kyf, self.Wy01[0], self.Wy01[1],
             self.act_now)
         cw, dq, q1, m1, c1 = self.work
+        wx0, wx1 = self._x_percolation(self.fill, t, dt)
         om, oq = fv_kernels.fv_step_variable(
             self.q, self.m, self.act_now, Fx[0], Fy[0], Fx[1], Fy[1], sink, sink, self.Kxf,
-            self.Kyf, self.Wy01[0], self.Wy01[1], g.periodic_x, self.scheme.order,
+            self.Kyf, self.Wy01[0], self.Wy01[1], wx0, wx1, g.periodic_x, self.scheme.order,
             self.scheme.lim, dt, cw, dq, q1, m1, c1, self.mfloor,
         )
         self.discharged_m += om
@@ -255,6 +272,17 @@ class FVVariableStepper(FVStepper):
         self.redistributed += redistribute(self.q, self.m, p.active, self.mfloor, g.V,
                                            hosts=self.hosts)
         return moving_kernels.variable_concentration(self.q, self.m, self.mfloor, self.act, c, dt)
+
+    def _x_percolation(self, fill: np.ndarray, t: float, dt: float):
+        """x-face percolation conductances at the start and the end of a step, scaled like
+        ``Kx`` by the smaller fill of the two cells (empty arrays for the paper's direction)."""
+        if self.Wx is None:
+            return self.no_wx, self.no_wx
+        fx = np.ones(self.Wx.shape[1:])
+        fx[:, 1:-1] = np.minimum(fill[:, :-1], fill[:, 1:])
+        if self.p.grid.periodic_x:
+            fx[:, 0] = fx[:, -1] = np.minimum(fill[:, -1], fill[:, 0])
+        return self.p.at(self.Wx, t) * fx, self.p.at(self.Wx, t + dt) * fx
 
     def step_reference(self, c: np.ndarray, t: float, dt: float) -> float:
         """The step in NumPy around :func:`fv_kernels.fv_step_variable` (new arrays every step,
@@ -279,10 +307,11 @@ class FVVariableStepper(FVStepper):
         # concentration must not shape its neighbours' face values
         act_now = (self.act.astype(bool) & (self.m > self.mfloor)).astype(np.uint8)
         Kx, Ky = self.conductances(t + 0.5 * dt)  # a D field's conductances at the midpoint
+        wx0, wx1 = self._x_percolation(fill, t, dt)
         om, oq = fv_kernels.fv_step_variable(
             self.q, self.m, act_now, Fx0, Fy0, Fx1, Fy1, s0, s1, Kx * fx, Ky * fy,
-            Wy0, Wy1, g.periodic_x, self.scheme.order, self.scheme.lim, dt, cw, dq, q1, m1,
-            c1, self.mfloor,
+            Wy0, Wy1, wx0, wx1, g.periodic_x, self.scheme.order, self.scheme.lim, dt, cw, dq,
+            q1, m1, c1, self.mfloor,
         )
         self.discharged_m += om
         self.discharged_q += oq

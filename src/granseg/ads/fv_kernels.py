@@ -6,13 +6,18 @@ conductances ``W = S |gamma| A`` (y-faces), all zero on closed faces. The net
 upward/rightward fines transport through a face is
 
     F c_face - K (c_R - c_L) - W c_above,face (1 - c_below,face)        (y-faces)
+    F c_face - K (c_R - c_L) + Wx c_donor,face (1 - c_receiver,face)      (x-faces)
 
-where ``c_face`` is the upwind value (first order) or the upwind value plus half a limited slope
-(MUSCL, second order). Steps of a steady-field stepper run in :func:`fv_step_fused` (every stage
-in one wavefront sweep over the rows, :func:`_fv_row`); :func:`fv_rhs` and :func:`fv_step` are
-the plain reference it agrees with bit for bit (tested), and :func:`fv_rhs` also serves the
-moving-material step :func:`fv_step_variable` and the implicit steady solver. The loops around
-the moving-material step are in :mod:`granseg.ads.moving_kernels`, the paper's Lax-Wendroff
+where the x-face percolation (signed ``Wx``, only for the ``shear_normal`` direction; an empty
+``(0, 0)`` array means none and leaves the paper's path as it was) moves fines from the donor,
+the left cell if ``Wx > 0`` and the right one if ``Wx < 0``, to the receiver: the y-face flux
+transposed, with the same face values; and ``c_face`` is the upwind value (first order) or
+the upwind value plus half a limited slope (MUSCL, second order). Steps of a steady-field
+stepper run in :func:`fv_step_fused` (every stage in one wavefront sweep over the rows,
+:func:`_fv_row`); :func:`fv_rhs` and :func:`fv_step` are the plain reference it agrees with
+bit for bit (tested), and :func:`fv_rhs` also serves the moving-material step
+:func:`fv_step_variable` and the implicit steady solver. The loops around the moving-material
+step are in :mod:`granseg.ads.moving_kernels`, the paper's Lax-Wendroff
 update in :mod:`granseg.ads.lw_kernels`.
 
 Every compiled function here calls only compiled functions of this module: numba's cache
@@ -44,8 +49,15 @@ def _limit(a, b, lim):
     return s * min(abs(m), 2.0 * abs(a), 2.0 * abs(b))
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _xperc(clf, crf, W):
+    """Rightward x-face percolation of fines, ``W`` signed: ``W c_L (1 - c_R)`` from the left
+    cell for ``W > 0``, ``W c_R (1 - c_L)`` (negative, leftward) for ``W < 0``."""
+    return W * clf * (1.0 - crf) if W > 0.0 else W * crf * (1.0 - clf)
+
+
 @njit(cache=True, error_model="numpy")
-def fv_rhs(c, act, Fx, Kx, Fy, Ky, Wy, sink, periodic, order, lim, dq):
+def fv_rhs(c, act, Fx, Kx, Wx, Fy, Ky, Wy, sink, periodic, order, lim, dq):
     """Rate of change of fines volume per cell, ``dq`` (volume/s), for concentration ``c``.
 
     ``sink`` (ny, nx) is the bulk volume outflow rate of outlet cells (zero elsewhere); it removes
@@ -59,11 +71,13 @@ def fv_rhs(c, act, Fx, Kx, Fy, Ky, Wy, sink, periodic, order, lim, dq):
     else:  # no outlet: an empty (0, 0) sink array
         dq[:, :] = 0.0
     j0 = 0 if periodic else 1
+    hasx = Wx.shape[0] == ny
     for i in range(ny):
         for jf in range(j0, nx):
             F = Fx[i, jf]
             K = Kx[i, jf]
-            if F == 0.0 and K == 0.0:
+            Wv = Wx[i, jf] if hasx else 0.0
+            if F == 0.0 and K == 0.0 and Wv == 0.0:
                 continue
             l = jf - 1 if jf > 0 else nx - 1
             r = jf
@@ -86,6 +100,22 @@ def fv_rhs(c, act, Fx, Kx, Fy, Ky, Wy, sink, periodic, order, lim, dq):
                     if rr >= 0 and act[i, rr]:
                         cf = cr - 0.5 * _limit(c[i, rr] - cr, cr - cl, lim)
             flux = F * cf - K * (cr - cl)
+            if Wv != 0.0:
+                # percolation from the donor's to the receiver's face value (y-faces transposed)
+                clf = cl
+                crf = cr
+                if order == 2:
+                    ll = l - 1
+                    if ll < 0:
+                        ll = nx - 1 if periodic else -1
+                    if ll >= 0 and act[i, ll]:
+                        clf = cl + 0.5 * _limit(cl - c[i, ll], cr - cl, lim)
+                    rr = r + 1
+                    if rr >= nx:
+                        rr = 0 if periodic else -1
+                    if rr >= 0 and act[i, rr]:
+                        crf = cr - 0.5 * _limit(c[i, rr] - cr, cr - cl, lim)
+                flux = flux + _xperc(clf, crf, Wv)
             dq[i, l] -= flux
             dq[i, r] += flux
     for i in range(1, ny):
@@ -115,8 +145,8 @@ def fv_rhs(c, act, Fx, Kx, Fy, Ky, Wy, sink, periodic, order, lim, dq):
 
 
 @njit(cache=True, error_model="numpy")
-def fv_step(c, invm, act, Fx, Kx, Fy, Ky, Wy, sink, periodic, order, lim, dt, stages, c1, dq,
-            c0):
+def fv_step(c, invm, act, Fx, Kx, Wx, Fy, Ky, Wy, sink, periodic, order, lim, dt, stages, c1,
+            dq, c0):
     """Advance ``c`` in place by one step for a fixed material volume ``m = 1 / invm`` per cell.
 
     ``stages == 1``: forward Euler. ``stages = s >= 2``: the optimal s-stage, second-order
@@ -135,13 +165,13 @@ def fv_step(c, invm, act, Fx, Kx, Fy, Ky, Wy, sink, periodic, order, lim, dt, st
             c0[i, j] = c[i, j]
             c1[i, j] = c[i, j]
     for _ in range(max(stages - 1, 1)):
-        fv_rhs(c1, act, Fx, Kx, Fy, Ky, Wy, sink, periodic, order, lim, dq)
+        fv_rhs(c1, act, Fx, Kx, Wx, Fy, Ky, Wy, sink, periodic, order, lim, dq)
         for i in range(ny):
             for j in range(nx):
                 if act[i, j]:
                     c1[i, j] += h * dq[i, j] * invm[i, j]
     if stages >= 2:
-        fv_rhs(c1, act, Fx, Kx, Fy, Ky, Wy, sink, periodic, order, lim, dq)
+        fv_rhs(c1, act, Fx, Kx, Wx, Fy, Ky, Wy, sink, periodic, order, lim, dq)
     a = 1.0 / stages
     rate = 0.0
     for i in range(ny):
@@ -159,13 +189,14 @@ def fv_step(c, invm, act, Fx, Kx, Fy, Ky, Wy, sink, periodic, order, lim, dt, st
 
 
 @njit(cache=True, error_model="numpy")
-def fv_step_variable(q, m, act, Fx0, Fy0, Fx1, Fy1, sink0, sink1, Kx, Ky, Wy0, Wy1,
+def fv_step_variable(q, m, act, Fx0, Fy0, Fx1, Fy1, sink0, sink1, Kx, Ky, Wy0, Wy1, Wx0, Wx1,
                      periodic, order, lim, dt, c, dq, q1, m1, c1, mfloor):
     """SSP-RK2 step of fines volume ``q`` and material volume ``m`` with fluxes varying linearly
     from the ``*0`` arrays (start of step) to the ``*1`` arrays (end of step).
 
     ``dm = -div F - sink``; exchange fluxes (diffusion, percolation) are scaled by the smaller
-    fill ``m / V`` of the two cells via ``Kx, Ky, Wy`` prepared by the caller. A cell with
+    fill ``m / V`` of the two cells via ``Kx, Ky, Wy`` (and ``Wx``, empty ``(0, 0)`` arrays
+    for the paper's direction) prepared by the caller. A cell with
     ``m <= mfloor`` (emptied) keeps the concentration it last had in ``c``, so the last of its
     material leaves with its own concentration. The concentrations that set the face fluxes are
     ``q / m`` clipped to [0, 1]: the update stays conservative (flux form, whatever the face
@@ -180,7 +211,7 @@ def fv_step_variable(q, m, act, Fx0, Fy0, Fx1, Fy1, sink0, sink1, Kx, Ky, Wy0, W
         for j in range(nx):
             if m[i, j] > mfloor[i, j]:
                 c[i, j] = min(max(q[i, j] / m[i, j], 0.0), 1.0)
-    fv_rhs(c, act, Fx0, Kx, Fy0, Ky, Wy0, sink0, periodic, order, lim, dq)
+    fv_rhs(c, act, Fx0, Kx, Wx0, Fy0, Ky, Wy0, sink0, periodic, order, lim, dq)
     for i in range(ny):
         for j in range(nx):
             # the divergence in the order of the NumPy expression it replaced (no allocation)
@@ -191,7 +222,7 @@ def fv_step_variable(q, m, act, Fx0, Fy0, Fx1, Fy1, sink0, sink1, Kx, Ky, Wy0, W
                         else c[i, j])
             out_m += 0.5 * dt * sink0[i, j]
             out_q += 0.5 * dt * sink0[i, j] * c[i, j]
-    fv_rhs(c1, act, Fx1, Kx, Fy1, Ky, Wy1, sink1, periodic, order, lim, dq)
+    fv_rhs(c1, act, Fx1, Kx, Wx1, Fy1, Ky, Wy1, sink1, periodic, order, lim, dq)
     for i in range(ny):
         for j in range(nx):
             div = Fx1[i, j + 1] - Fx1[i, j] + Fy1[i + 1, j] - Fy1[i, j]
@@ -212,8 +243,8 @@ def _xflux(cl, cr, sl, sr, F, K):
 
 
 @njit(cache=True, error_model="numpy")
-def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, Kx, Ky, invv,
-            periodic, order, lim, h, mode, a, sx, sy, fb, dqx, fy, frow):
+def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0, Wx1, wt, Kx,
+            Ky, invv, periodic, order, lim, h, mode, a, sx, sy, fb, dqx, fy, frow):
     """Row step ``i`` (0 <= i <= ny) of one forward-Euler stage ``cin + h L(cin) / V`` on the
     material cells: the limited slopes of row ``i`` (once per cell and direction), the fluxes
     of its x-faces and of y-face ``i`` (each once, advective, diffusive and percolation from the
@@ -230,9 +261,10 @@ def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, 
     ``Ky`` hold one row (the same for every row of faces; applied on open faces only) or one
     row per row of faces. ``sy``, ``dqx``, ``fy`` (2 rows each) carry a stage's rows from one
     row step to the next; ``sx``, ``fb`` (nx + 1) are scratch, and ``sx`` must be zero for
-    ``order = 1``. The fluxes of a cell are summed in the order left, right, bottom, top face
-    with the arithmetic of :func:`fv_rhs` and the update of :func:`fv_step`, so the result is
-    the same to the last bit.
+    ``order = 1``; ``frow`` is ``(4, nx + 1)``. ``Wx0``, ``Wx1``: x-face percolation, empty
+    ``(0, 0)`` arrays for none (the paper's direction). The fluxes of a cell are summed in the
+    order left, right, bottom, top face with the arithmetic of :func:`fv_rhs` and the update
+    of :func:`fv_step`, so the result is the same to the last bit.
 
     Inner loops run over whole rows from a constant start (indices known to be non-negative,
     so no wrap-around checks) and select instead of branching, which lets them vectorise.
@@ -243,7 +275,8 @@ def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, 
     rate = 0.0
     cmin = np.inf
     cmax = -np.inf
-    fxr, fyr, wyr = frow[0], frow[1], frow[2]
+    fxr, fyr, wyr, wxr = frow[0], frow[1], frow[2], frow[3]
+    hasx = Wx0.shape[0] == ny
     r = i & 1
     if i < ny:
         ci = cin[i & mi]
@@ -292,6 +325,25 @@ def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, 
             f = _xflux(ci[nx - 1], ci[0], sx[nx - 1], sx[0], fxi[0], kx[0])
         fb[0] = f
         fb[nx] = f
+        if hasx:
+            if wt == 0.0:
+                wxi = Wx0[i]
+            else:
+                wa = Wx0[i]
+                wc = Wx1[i]
+                for j in range(nx + 1):
+                    wxr[j] = (1.0 - wt) * wa[j] + wt * wc[j]
+                wxi = wxr
+            for j in range(nx + 1):
+                W = wxi[j]
+                if W == 0.0 or oxi[j] == 0 or (j == nx and periodic) or (j == 0 and not periodic):
+                    continue
+                jl = j - 1 if j > 0 else nx - 1
+                jr = j if j < nx else 0
+                clf = ci[jl] + 0.5 * sx[jl] if order == 2 else ci[jl]
+                crf = ci[jr] - 0.5 * sx[jr] if order == 2 else ci[jr]
+                fb[j] = fb[j] + _xperc(clf, crf, W)
+            fb[nx] = fb[0] if periodic else fb[nx]
         dq = dqx[r]
         for j in range(nx):
             dq[j] = fb[j] - fb[j + 1]
@@ -374,8 +426,8 @@ RING = 4
 
 
 @njit(cache=True, error_model="numpy")
-def fv_step_fused(c, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, Kx, Ky, invv,
-                  periodic, order, lim, dt, stages, sx, sy, fb, dqx, fy, frow):
+def fv_step_fused(c, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0, Wx1, wt, Kx, Ky,
+                  invv, periodic, order, lim, dt, stages, sx, sy, fb, dqx, fy, frow):
     """:func:`fv_step` (forward Euler or SSPRK(s,2)) as one sweep over the rows.
 
     The stages run as a wavefront: stage ``s`` steps row ``i - 2 s`` (:func:`_fv_row`) right
@@ -391,9 +443,9 @@ def fv_step_fused(c, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, Kx, K
         lo = np.inf
         hi = -np.inf
         for i in range(ny + 1):
-            d, a0, a1 = _fv_row(i, c, -1, c, -1, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt,
-                                Kx, Ky, invv, periodic, order, lim, dt, 2, 0.0, sx, sy[0], fb,
-                                dqx[0], fy[0], frow)
+            d, a0, a1 = _fv_row(i, c, -1, c, -1, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1,
+                                Wx0, Wx1, wt, Kx, Ky, invv, periodic, order, lim, dt, 2, 0.0,
+                                sx, sy[0], fb, dqx[0], fy[0], frow)
             if d > rate or d != d:
                 rate = d
             lo = min(lo, a0)
@@ -413,13 +465,13 @@ def fv_step_fused(c, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, Kx, K
             cin = c if s == 0 else rings[s - 1]
             mi = -1 if s == 0 else m
             if s < stages - 1:
-                _fv_row(i, cin, mi, rings[s], m, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt,
-                        Kx, Ky, invv, periodic, order, lim, h, 0, 0.0, sx, sy[s], fb, dqx[s],
-                        fy[s], frow)
+                _fv_row(i, cin, mi, rings[s], m, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1,
+                        Wx0, Wx1, wt, Kx, Ky, invv, periodic, order, lim, h, 0, 0.0, sx,
+                        sy[s], fb, dqx[s], fy[s], frow)
             else:
                 d, a0, a1 = _fv_row(i, cin, mi, c, -1, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0,
-                                    Wy1, wt, Kx, Ky, invv, periodic, order, lim, h, 1, a, sx,
-                                    sy[s], fb, dqx[s], fy[s], frow)
+                                    Wy1, Wx0, Wx1, wt, Kx, Ky, invv, periodic, order, lim, h,
+                                    1, a, sx, sy[s], fb, dqx[s], fy[s], frow)
                 if d > rate or d != d:  # a NaN, once seen, stays
                     rate = d
                 lo = min(lo, a0)

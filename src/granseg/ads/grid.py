@@ -31,6 +31,20 @@ import scipy.sparse.csgraph as csgraph
 import scipy.sparse.linalg as spla
 
 SHEAR_DEFINITIONS = ("dvx_dy", "magnitude")
+#: Directions of the percolation flux: along gravity (paper eq. 5) or along the gravity
+#: component normal to the local shear plane (Gray & Thornton 2005; Fan et al. 2014)
+DIRECTIONS = ("gravity", "shear_normal")
+#: How the outputs describe each direction
+DIRECTION_DEFINITIONS = {
+    "gravity": "along gravity (paper eq. 5): S gamma c (1 - c) on y-faces, none on x-faces",
+    "shear_normal": "along the gravity component normal to the local shear plane, "
+                    "S gamma c (1 - c) (g . n) n, n normal to the face velocity (Gray & Thornton "
+                    "2005; Fan et al. 2014); gravity's direction where the face speed <= 1e-6 "
+                    "of the largest",
+}
+#: Face speed, as a share of the sample's largest material speed, at or below which a face
+#: has no streamline direction and ``shear_normal`` falls back to gravity's direction
+SPEED_FLOOR = 1e-6
 
 
 @dataclass
@@ -146,6 +160,105 @@ class Grid:
         else:
             raise ValueError(definition)
         return np.where(oy, g, 0.0)
+
+    def face_shear_x(self, vx, vy, active, ox, definition: str) -> np.ndarray:
+        """Shear rate (1/s) at x-faces, zero on closed faces: :meth:`face_shear` transposed.
+
+        ``"dvx_dy"``: ``|dv_x/dy|``, the mean of the two cells' central (one-sided at the
+        material edge) y-differences. ``"magnitude"``: ``sqrt(2 D:D)`` with the derivatives
+        normal to the face (``d/dx``) two-point differences across it, the tangential ones
+        (``d/dy``) the mean of the two cells' central differences, and the axisymmetric hoop
+        term ``u_r / r`` from the face mean of ``u_r`` and the face radius (the axis face is
+        closed).
+        """
+        nx = self.nx
+        if self.periodic_x:
+            jl, jr = np.r_[nx - 1, np.arange(nx)], np.r_[np.arange(nx), 0]
+        else:
+            jl, jr = np.r_[0, np.arange(nx - 1), nx - 1], np.r_[0, np.arange(1, nx), nx - 1]
+        uy_c = self._ddy(vx, active)
+        uyf = 0.5 * (uy_c[:, jl] + uy_c[:, jr])
+        if definition == "dvx_dy":
+            g = np.abs(uyf)
+        elif definition == "magnitude":
+            uxx = (vx[:, jr] - vx[:, jl]) / self.dx
+            vxx = (vy[:, jr] - vy[:, jl]) / self.dx
+            vy_c = self._ddy(vy, active)
+            vyf = 0.5 * (vy_c[:, jl] + vy_c[:, jr])
+            s = 2 * uxx**2 + 2 * vyf**2 + (uyf + vxx) ** 2
+            if self.geometry == "axisymmetric":
+                r_face = self.x[0] - self.dx / 2 + self.dx * np.arange(nx + 1)
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    hoop = np.where(np.abs(r_face) > 1e-9 * self.dx,
+                                    0.5 * (vx[:, jl] + vx[:, jr]) / r_face[None, :], 0.0)
+                s = s + 2 * hoop**2
+            g = np.sqrt(s)
+        else:
+            raise ValueError(definition)
+        return np.where(ox, g, 0.0)
+
+    def face_percolation(self, vx, vy, active, ox, oy, shear: str,
+                         direction: str) -> tuple[np.ndarray | None, np.ndarray]:
+        """Percolation rates ``(gx, gy)`` (1/s) of x- and y-faces: the fines' percolation flux
+        through a face is ``S g A c (1 - c)`` (upwinded), positive rightward (x) / downward (y).
+
+        ``"gravity"`` (paper eq. 5): ``gy`` = :meth:`face_shear`, ``gx`` None (no x-face
+        percolation). ``"shear_normal"`` (Gray & Thornton 2005, Proc. R. Soc. A 461, 1447;
+        Fan et al. 2014, J. Fluid Mech. 741, 252): the segregation velocity of the fines is
+        ``w = S gamma (1 - c) (g_hat . n) n`` with ``n`` the unit normal of the local shear
+        plane, normal to the streamline, ``n = (-u_y, u_x) / |u|`` (``u`` the face velocity,
+        the mean of the two cells' as in :meth:`face_fluxes`; the sign of ``n`` does not
+        matter) and ``g_hat = (0, -1)``: ``(g_hat . n) n = (u_x u_y, -u_x^2) / |u|^2``. So
+        ``gy = gamma_y u_x^2 / |u|^2 >= 0`` (never upward) and ``gx = gamma_x u_x u_y / |u|^2``
+        (signed), ``gamma`` the ``shear`` measure at each face (:meth:`face_shear`,
+        :meth:`face_shear_x`). A horizontal stream (``u_y = 0``) gives the paper's flux exactly;
+        a vertical one (``u_x = 0``) none. Where ``|u|`` is at most :data:`SPEED_FLOOR` times
+        the largest material cell speed (no streamline direction, e.g. a stagnant zone, where
+        ``gamma`` vanishes too) the paper's direction is used: the flux is then continuous with
+        the paper's model where the flow stops, rather than switched off by a direction that
+        round-off sets.
+        """
+        gy = self.face_shear(vx, vy, active, oy, shear)
+        if direction == "gravity":
+            return None, gy
+        if direction != "shear_normal":
+            raise ValueError(direction)
+        speed = np.sqrt(vx**2 + vy**2)
+        floor2 = (SPEED_FLOOR * float(speed[active].max(initial=0.0))) ** 2
+        # y-faces: rows i - 1 and i
+        uxy = np.zeros((self.ny + 1, self.nx))
+        uyy = np.zeros((self.ny + 1, self.nx))
+        uxy[1:-1] = 0.5 * (vx[:-1] + vx[1:])
+        uyy[1:-1] = 0.5 * (vy[:-1] + vy[1:])
+        s2 = uxy**2 + uyy**2
+        moving = s2 > floor2
+        fy = np.where(moving, uxy**2 / np.where(moving, s2, 1.0), 1.0)
+        # x-faces: columns j - 1 and j (periodic face 0 joins nx - 1 and 0)
+        nx = self.nx
+        if self.periodic_x:
+            jl, jr = np.r_[nx - 1, np.arange(nx)], np.r_[np.arange(nx), 0]
+        else:
+            jl, jr = np.r_[0, np.arange(nx - 1), nx - 1], np.r_[0, np.arange(1, nx), nx - 1]
+        uxx = 0.5 * (vx[:, jl] + vx[:, jr])
+        uyx = 0.5 * (vy[:, jl] + vy[:, jr])
+        s2 = uxx**2 + uyx**2
+        moving = s2 > floor2
+        fx = np.where(moving, uxx * uyx / np.where(moving, s2, 1.0), 0.0)
+        gx = self.face_shear_x(vx, vy, active, ox, shear) * fx
+        return np.where(ox, gx, 0.0), np.where(oy, gy * fy, 0.0)
+
+    def _ddy(self, f, active) -> np.ndarray:
+        """y-derivative at cell centres: central between material neighbours, else one-sided."""
+        fd = np.concatenate([f[:1], f[:-1]], axis=0)
+        fu = np.concatenate([f[1:], f[-1:]], axis=0)
+        ad = np.concatenate([np.zeros_like(active[:1]), active[:-1]], axis=0)
+        au = np.concatenate([active[1:], np.zeros_like(active[:1])], axis=0)
+        d = np.zeros_like(f)
+        both, down, up = ad & au, ad & ~au, au & ~ad
+        d[both] = ((fu - fd) / (2 * self.dy))[both]
+        d[down] = ((f - fd) / self.dy)[down]
+        d[up] = ((fu - f) / self.dy)[up]
+        return d
 
     def _ddx(self, f, active) -> np.ndarray:
         """x-derivative at cell centres: central between material neighbours, else one-sided."""

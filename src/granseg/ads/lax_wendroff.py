@@ -37,6 +37,8 @@ class LaxWendroffScheme:
     """
 
     uses_projection = False
+    #: the paper's eqs. (6)-(20) percolate along gravity only
+    directions = ("gravity",)
 
     def __init__(self, name, *, backend: str, alternative: str, description: str = "",
                  percolation_form: str = "chain"):

@@ -42,6 +42,11 @@ class Problem:
     parts: dict | None = None
     #: cell diffusivity field ``(1 or nt, ny, nx)`` (m^2/s, 0 outside material) or None (``D``)
     Dc: np.ndarray | None = None
+    #: percolation direction (:data:`granseg.ads.grid.DIRECTIONS`); with ``"shear_normal"``
+    #: ``gy`` holds the y-face percolation rates (shear rate times the direction factor,
+    #: :meth:`Grid.face_percolation`) and ``gx`` the signed x-face rates ``(nt, ny, nx + 1)``
+    direction: str = "gravity"
+    gx: np.ndarray | None = None
 
     @property
     def transient(self) -> bool:
@@ -130,8 +135,12 @@ def diffusivity_field(value, flow: io.FlowField, threshold: float) -> np.ndarray
 
 
 def build_problem(flow: io.FlowField, *, D, S: float, shear: str, threshold: float,
-                  project: bool = True):
+                  project: bool = True, direction: str = "gravity"):
     """Discretise ``flow``: material mask, projected face fluxes, face shear; plus diagnostics.
+
+    ``direction`` ``"gravity"`` (the paper) keeps the y-face shear rates ``gy`` and no x-face
+    percolation; ``"shear_normal"`` sets ``gy`` and ``gx`` to the percolation rates of
+    :meth:`Grid.face_percolation` (Gray-Thornton direction).
 
     ``D`` is a number (m^2/s) or a validated cell field ``(1 or nt, ny, nx)`` on ``flow``'s grid
     (:func:`diffusivity_field`); a field is kept as ``Problem.Dc`` and ``Problem.D`` is then its
@@ -151,7 +160,7 @@ def build_problem(flow: io.FlowField, *, D, S: float, shear: str, threshold: flo
     ox, oy = grid.open_faces(active)
     proj = Projector(grid, active, ox, oy) if project else None
     nt = phi.shape[0]
-    Fxs, Fys, gys = [], [], []
+    Fxs, Fys, gys, gxs = [], [], [], []
     before, after = [], []
     for k in range(nt):
         Fx, Fy = grid.face_fluxes(flow.velocity_x[k], flow.velocity_y[k], ox, oy)
@@ -161,12 +170,20 @@ def build_problem(flow: io.FlowField, *, D, S: float, shear: str, threshold: flo
             after.append(_divergence_stats(grid, Fx, Fy, active))
         Fxs.append(Fx)
         Fys.append(Fy)
-        gys.append(grid.face_shear(flow.velocity_x[k], flow.velocity_y[k], active, oy, shear))
+        if direction == "gravity":
+            gys.append(grid.face_shear(flow.velocity_x[k], flow.velocity_y[k], active, oy,
+                                       shear))
+        else:
+            gx, gy = grid.face_percolation(flow.velocity_x[k], flow.velocity_y[k], active, ox,
+                                           oy, shear, direction)
+            gxs.append(gx)
+            gys.append(gy)
     outlet = None if flow.outlet is None else (flow.outlet & active)
     problem = Problem(
         grid=grid, active=active, times=np.asarray(flow.time, float), Fx=np.array(Fxs),
         Fy=np.array(Fys), gy=np.array(gys), vx=flow.velocity_x, vy=flow.velocity_y, D=D, S=S,
         shear=shear, outlet=outlet if outlet is not None and outlet.any() else None, Dc=Dc,
+        direction=direction, gx=np.array(gxs) if gxs else None,
     )
     imbalance = 0.0
     if nt > 1 and proj is not None:

@@ -28,7 +28,7 @@ from .. import io, metadata
 from ..errors import ParameterError, StabilityError
 from ..progress import Progress
 from . import schemes as _schemes
-from .grid import SHEAR_DEFINITIONS, Grid
+from .grid import DIRECTION_DEFINITIONS, DIRECTIONS, SHEAR_DEFINITIONS, Grid
 from .problem import build_problem, crop, diffusivity_field, material_box
 from .stepping import march
 
@@ -203,6 +203,7 @@ def solve(
     flow, *, diffusivity, percolation_length, initial_fines, t_end, output_every=None,
     output_times=None, scheme=_schemes.DEFAULT_SCHEME, dt=None, shear="dvx_dy", steady_tol=None,
     progress=None, material_threshold=MATERIAL_THRESHOLD, steady_solver="explicit",
+    direction="gravity",
 ) -> xr.Dataset:
     """Transport the fines concentration through ``flow`` and return the concentration dataset.
 
@@ -238,6 +239,12 @@ def solve(
         the limit raises :class:`StabilityError` quoting the limit.
     shear : {"dvx_dy", "magnitude"}
         ``|dv_x/dy|`` (paper eq. 3) or ``sqrt(2 D:D)`` (strain-rate magnitude).
+    direction : {"gravity", "shear_normal"}
+        Direction of the percolation flux: along gravity (paper eq. 5, y-faces only) or along
+        the gravity component normal to the local shear plane, ``S gamma c (1 - c) (g . n) n``
+        with ``n`` normal to the face velocity (Gray & Thornton 2005; Fan et al. 2014), which
+        adds x-face percolation (:meth:`granseg.ads.grid.Grid.face_percolation`). Only the
+        finite-volume schemes support ``shear_normal``.
     steady_tol : float, optional
         Stop once ``max |c^{n+1} - c^n| / dt`` over material cells (the max norm of ``dc/dt``,
         1/s) falls to ``steady_tol``; the state then is the last output, at the time reached.
@@ -262,6 +269,12 @@ def solve(
     sch = _schemes.get(scheme)
     if shear not in SHEAR_DEFINITIONS:
         raise ParameterError(f"shear must be one of {SHEAR_DEFINITIONS}, got {shear!r}")
+    if direction not in DIRECTIONS:
+        raise ParameterError(f"direction must be one of {DIRECTIONS}, got {direction!r}")
+    if direction not in getattr(sch, "directions", ("gravity",)):
+        raise ParameterError(
+            f"scheme {sch.name!r} percolates along gravity only; direction={direction!r} needs "
+            f"a finite-volume scheme (e.g. {_schemes.DEFAULT_SCHEME!r})")
     thr = _number("material_threshold", material_threshold, "1", positive=True)
     if thr > 1:
         raise ParameterError(f"material_threshold must lie in (0, 1], got {material_threshold!r}")
@@ -285,7 +298,7 @@ def solve(
                    **_field_stats(D, flow, Grid(flow.x, flow.y, flow.geometry,
                                                 flow.periodic_x), thr)}
     problem, diag = build_problem(flow, D=D, S=S, shear=shear, threshold=thr,
-                                  project=sch.uses_projection)
+                                  project=sch.uses_projection, direction=direction)
     active = problem.active
     active_full = np.zeros(full.shape, bool)
     active_full[sl] = active
@@ -374,7 +387,9 @@ def solve(
         dt_limit_s=limit, dt_bound=stepper.bound, t_end_s=t_end, t_reached_s=t, steps=steps,
         shear_definition=("|dv_x/dy| (paper eq. 3)" if shear == "dvx_dy"
                           else "sqrt(2 D:D), D the strain-rate tensor"),
-        shear=shear, material_threshold=thr, material_cells=int(active.sum()),
+        shear=shear, percolation_direction=direction,
+        percolation_direction_definition=DIRECTION_DEFINITIONS[direction],
+        material_threshold=thr, material_cells=int(active.sum()),
         steady_tol_per_s=tol if tol is not None else "none",
         steady_norm="max over material cells of |c(n+1) - c(n)| / dt, 1/s",
         steady_time_s=steady_time if steady_time is not None else "not reached",

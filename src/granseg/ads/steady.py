@@ -65,6 +65,17 @@ def jacobian(stepper, c: np.ndarray) -> sp.csc_matrix:
     # upward flux F c_up - K (c_a - c_b) - W c_a (1 - c_b)
     add(B[keep], A[keep], (np.maximum(F, 0) + K + W * ca)[keep],
         (np.minimum(F, 0) - K - W * (1 - cb))[keep])
+    Wx = getattr(stepper, "Wx", None)
+    if Wx is not None:  # signed x-face percolation W c_donor (1 - c_receiver) (first order)
+        I, J = np.meshgrid(np.arange(ny), jf, indexing="ij")
+        L, R = idx[I, (J - 1) % nx], idx[I, J]
+        W = Wx[0][I, J]
+        cl, cr = c[I, (J - 1) % nx], c[I, J]
+        keep = (L >= 0) & (R >= 0) & (W != 0)
+        pos = W > 0
+        dL = np.where(pos, W * (1 - cr), -W * cr)
+        dR = np.where(pos, -W * cl, W * (1 - cl))
+        add(L[keep], R[keep], dL[keep], dR[keep])
     n = int(p.active.sum())
     return sp.coo_matrix(
         (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n)
@@ -74,7 +85,8 @@ def jacobian(stepper, c: np.ndarray) -> sp.csc_matrix:
 def residual(stepper, c: np.ndarray, out: np.ndarray) -> np.ndarray:
     """The scheme's spatial residual (fines volume rate per cell) at ``c``, into ``out``."""
     p, s = stepper.p, stepper.scheme
-    fv_kernels.fv_rhs(c, stepper.act, p.Fx[0], stepper.Kx, p.Fy[0], stepper.Ky, stepper.Wy[0],
+    wx = stepper.no_wx if stepper.Wx is None else stepper.Wx[0]
+    fv_kernels.fv_rhs(c, stepper.act, p.Fx[0], stepper.Kx, wx, p.Fy[0], stepper.Ky, stepper.Wy[0],
                    stepper.no_sink, p.grid.periodic_x, s.order, s.lim, out)
     return out
 
