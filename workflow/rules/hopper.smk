@@ -404,9 +404,10 @@ rule plot_hopper_curves:
 
 
 # Which excess leaves first per variant (granseg.hopper_variants; issue 13 items 2-5): one ADS
-# discharge per paper hopper and configured variant (scheme, balance, shear measure, D model,
-# fill) at the calibrated S and the scene's first fines fraction; the table collects the rows
-# with the flow diagnosis's surface-slope measure per scene, the figure the sample curves.
+# discharge per paper hopper and configured variant (scheme, balance, shear measure,
+# percolation direction, D model, fill) at the calibrated S and the scene's first fines
+# fraction; the table collects the rows with the flow diagnosis's surface-slope measure per
+# scene, the figure the sample curves.
 # A variant set to null in an override configuration is left out; `scenes` (default: every
 # paper hopper) says which hoppers run it.
 rule run_hopper_order_variant:

@@ -253,6 +253,7 @@ def order_variants(config: dict) -> dict[str, dict]:
                      "heap_amplitude": (hseg["heap_fill"]["amplitude"] if fill == "heap"
                                         else None),
                      "shear": v.get("shear", "dvx_dy"),
+                     "direction": v.get("direction", "gravity"),
                      "diffusivity": v.get("diffusivity", "config"),
                      "scenes": list(v.get("scenes") or paper_hoppers(config))}
     return out
