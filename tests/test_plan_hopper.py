@@ -119,19 +119,24 @@ def test_order_variants_filter_their_scenes(full, test_cfg):
     v = ph.order_variants(test_cfg)
     assert {k: s["scenes"] for k, s in v.items()} == {
         "default-axi": ["hopper55", "hopper15"], "heap-axi": ["hopper55", "hopper15"],
-        "invariant-axi": ["hopper15"], "dfield-axi": ["hopper15"]}
+        "invariant-axi": ["hopper15"], "dfield-axi": ["hopper15"],
+        "gt-axi": ["hopper15", "hopper55"]}
+    assert v["gt-axi"]["direction"] == "shear_normal"
+    assert v["default-axi"]["direction"] == "gravity"
     assert v["heap-axi"]["heap_amplitude"] == test_cfg["hopper_segregation"]["heap_fill"][
         "amplitude"]
     assert v["default-axi"]["heap_amplitude"] is None
     assert ph.order_runs(test_cfg) == [
-        ("hopper55", "default-axi"), ("hopper55", "heap-axi"), ("hopper15", "default-axi"),
-        ("hopper15", "heap-axi"), ("hopper15", "invariant-axi"), ("hopper15", "dfield-axi")]
+        ("hopper55", "default-axi"), ("hopper55", "heap-axi"), ("hopper55", "gt-axi"),
+        ("hopper15", "default-axi"), ("hopper15", "heap-axi"), ("hopper15", "invariant-axi"),
+        ("hopper15", "dfield-axi"), ("hopper15", "gt-axi")]
     assert ph.order_variant_files(test_cfg, R)[0] == "res/hopper55/variants/default-axi/order.json"
-    assert len(ph.order_runs(full)) == 11
+    assert len(ph.order_runs(full)) == 13
     # a variant set to null is left out; one naming a single hopper runs only there
     cfg = copy.deepcopy(test_cfg)
     cfg["hopper_segregation"]["order_variants"]["heap-axi"] = None
     cfg["hopper_segregation"]["order_variants"]["dfield-axi"]["scenes"] = ["hopper55"]
+    cfg["hopper_segregation"]["order_variants"]["gt-axi"] = None
     assert ph.order_runs(cfg) == [("hopper55", "default-axi"), ("hopper55", "dfield-axi"),
                                   ("hopper15", "default-axi"), ("hopper15", "invariant-axi")]
     # the variants are checked (granseg.hopper_variants.check_config)
