@@ -144,6 +144,8 @@ class FVStepper:
         self.dqx = np.zeros((s, 2, nx))
         self.fyrow = np.zeros((s, 2, nx))
         self.frow = np.zeros((3, nx + 1))
+        #: column windows of the row steps: the columns holding material near each row
+        self.lo, self.hi = fv_kernels.row_windows(self.act, g.periodic_x)
         #: ``(min, max)`` of the material concentrations after the last step
         self.last_bounds = None
 
@@ -162,7 +164,7 @@ class FVStepper:
             c, self.rings, self.act, self.ox8, self.oy8, p.Fx[k0], p.Fx[k1], p.Fy[k0], p.Fy[k1],
             self.Wy[k0], self.Wy[k1], a, self.kx, self.ky, self.invv,
             p.grid.periodic_x, self.scheme.order, self.scheme.lim, dt, self.scheme.stages,
-            self.sx, self.sy, self.fb, self.dqx, self.fyrow, self.frow,
+            self.sx, self.sy, self.fb, self.dqx, self.fyrow, self.frow, self.lo, self.hi,
         )
         self.last_bounds = (lo, hi)
         return rate

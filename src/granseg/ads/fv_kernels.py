@@ -213,7 +213,7 @@ def _xflux(cl, cr, sl, sr, F, K):
 
 @njit(cache=True, error_model="numpy")
 def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, Kx, Ky, invv,
-            periodic, order, lim, h, mode, a, sx, sy, fb, dqx, fy, frow):
+            periodic, order, lim, h, mode, a, sx, sy, fb, dqx, fy, frow, lo, hi):
     """Row step ``i`` (0 <= i <= ny) of one forward-Euler stage ``cin + h L(cin) / V`` on the
     material cells: the limited slopes of row ``i`` (once per cell and direction), the fluxes
     of its x-faces and of y-face ``i`` (each once, advective, diffusive and percolation from the
@@ -234,8 +234,11 @@ def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, 
     with the arithmetic of :func:`fv_rhs` and the update of :func:`fv_step`, so the result is
     the same to the last bit.
 
-    Inner loops run over whole rows from a constant start (indices known to be non-negative,
-    so no wrap-around checks) and select instead of branching, which lets them vectorise.
+    Inner loops run over the columns ``lo .. hi - 1`` (:func:`row_windows`: they hold every
+    material cell of rows ``i - 2 .. i + 1``, so every cell and open face the row step needs;
+    the whole row when periodic) from a start known to be non-negative (no wrap-around
+    checks) and select instead of branching, which lets them vectorise. Values outside the
+    window are never read for a material cell or an open face.
     """
     ny, nx = act.shape
     kxi = 1 if Kx.shape[0] > 1 else 0
@@ -256,16 +259,18 @@ def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, 
                 cu = cin[(i + 1) & mi]
                 ad = act[i - 1]
                 au = act[i + 1]
-                for j in range(nx):
+                for j in range(lo, hi):
                     s = _limit(ci[j] - cd[j], cu[j] - ci[j], lim)
                     syr[j] = s if (ad[j] & au[j] & ai[j]) != 0 else 0.0
             else:
-                for j in range(nx):
+                for j in range(lo, hi):
                     syr[j] = 0.0
-            for j in range(1, nx - 1):
+            for j in range(max(lo, 1), min(hi, nx - 1)):
                 s = _limit(ci[j] - ci[j - 1], ci[j + 1] - ci[j], lim)
                 sx[j] = s if (ai[j - 1] & ai[j + 1] & ai[j]) != 0 else 0.0
             for j in (0, nx - 1):
+                if j < lo or j >= hi:
+                    continue
                 jm = j - 1 if j > 0 else nx - 1
                 jp = j + 1 if j < nx - 1 else 0
                 inner = periodic or (0 < j < nx - 1)
@@ -278,22 +283,23 @@ def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, 
         else:
             fa = Fx0[i]
             fc = Fx1[i]
-            for j in range(nx + 1):
+            for j in range(lo, hi + 1):
                 fxr[j] = (1.0 - wt) * fa[j] + wt * fc[j]
             fxi = fxr
         kx = Kx[i * kxi]
         oxi = ox[i]
-        # x-face j lies between cells j - 1 and j
-        for j in range(1, nx):
+        # x-face j lies between cells j - 1 and j; faces lo and hi of a window narrower than
+        # the row touch a cell outside the material: closed
+        for j in range(max(lo, 1), min(hi, nx)):
             f = _xflux(ci[j - 1], ci[j], sx[j - 1], sx[j], fxi[j], kx[j])
             fb[j] = f if oxi[j] != 0 else 0.0
         f = 0.0
         if periodic and oxi[0] != 0:
             f = _xflux(ci[nx - 1], ci[0], sx[nx - 1], sx[0], fxi[0], kx[0])
-        fb[0] = f
-        fb[nx] = f
+        fb[lo] = f if lo == 0 else 0.0
+        fb[hi] = f if hi == nx else 0.0
         dq = dqx[r]
-        for j in range(nx):
+        for j in range(lo, hi):
             dq[j] = fb[j] - fb[j + 1]
     fyi = fy[r]
     if 1 <= i < ny:
@@ -306,7 +312,7 @@ def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, 
             fc = Fy1[i]
             wa = Wy0[i]
             wc = Wy1[i]
-            for j in range(nx):
+            for j in range(lo, hi):
                 fyr[j] = (1.0 - wt) * fa[j] + wt * fc[j]
                 wyr[j] = (1.0 - wt) * wa[j] + wt * wc[j]
             Fi = fyr
@@ -317,7 +323,7 @@ def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, 
         car = ci
         sb = sy[1 - r]
         sa = sy[r]
-        for j in range(nx):
+        for j in range(lo, hi):
             F = Fi[j]
             W = Wi[j]
             cb = cbr[j]
@@ -339,7 +345,7 @@ def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, 
         bot = k >= 1
         top = k + 1 < ny
         if mode == 0:
-            for j in range(nx):
+            for j in range(lo, hi):
                 d = dk[j]
                 if bot:
                     d = d + fbot[j]
@@ -348,7 +354,7 @@ def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, 
                 new = ck[j] + h * d * invv[j]
                 ok[j] = new if ak[j] != 0 else ok[j]
         else:
-            for j in range(nx):
+            for j in range(lo, hi):
                 if ak[j] == 0:
                     continue
                 d = dk[j]
@@ -368,6 +374,27 @@ def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, 
     return rate, cmin, cmax
 
 
+def row_windows(act: np.ndarray, periodic: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Column windows ``[lo[i], hi[i])`` of the row steps ``i = 0 .. ny`` of :func:`_fv_row`:
+    the columns of the material cells of rows ``i - 2 .. i + 1`` (empty, ``lo = hi = 0``, if
+    there are none; the whole row, ``0 .. nx``, when periodic)."""
+    ny, nx = act.shape
+    lo = np.zeros(ny + 1, np.int64)
+    hi = np.zeros(ny + 1, np.int64)
+    if periodic:
+        hi[:] = nx
+        return lo, hi
+    a = act != 0
+    any_ = a.any(axis=1)
+    first = np.where(any_, np.argmax(a, axis=1), nx)
+    last = np.where(any_, nx - np.argmax(a[:, ::-1], axis=1), 0)
+    for i in range(ny + 1):
+        r0, r1 = max(i - 2, 0), min(i + 2, ny)
+        if r0 < r1 and any_[r0:r1].any():
+            lo[i], hi[i] = first[r0:r1].min(), last[r0:r1].max()
+    return lo, hi
+
+
 #: Rows of the ring buffers that carry a stage's output to the next stage (a power of two;
 #: the next stage, two rows behind, reads the last three rows written)
 RING = 4
@@ -375,14 +402,15 @@ RING = 4
 
 @njit(cache=True, error_model="numpy")
 def fv_step_fused(c, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, Kx, Ky, invv,
-                  periodic, order, lim, dt, stages, sx, sy, fb, dqx, fy, frow):
+                  periodic, order, lim, dt, stages, sx, sy, fb, dqx, fy, frow, wlo, whi):
     """:func:`fv_step` (forward Euler or SSPRK(s,2)) as one sweep over the rows.
 
     The stages run as a wavefront: stage ``s`` steps row ``i - 2 s`` (:func:`_fv_row`) right
     after stage ``s - 1`` has produced the rows it reads, and hands its rows to stage ``s + 1``
     through ``rings[s]`` (:data:`RING` rows), so the face data are read from memory once per
     step and the intermediate stages never leave the cache. ``sy``, ``dqx``, ``fy`` hold two
-    rows per stage ``(stages, 2, nx)``; ``rings`` is ``(stages - 1, RING, nx)``. Returns
+    rows per stage ``(stages, 2, nx)``; ``rings`` is ``(stages - 1, RING, nx)``; ``wlo``,
+    ``whi`` (ny + 1) are the column windows of the row steps (:func:`row_windows`). Returns
     ``(max |c_new - c_old| / dt, min c_new, max c_new)`` over material cells (1/s, 1, 1).
     """
     ny, nx = c.shape
@@ -393,7 +421,7 @@ def fv_step_fused(c, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, Kx, K
         for i in range(ny + 1):
             d, a0, a1 = _fv_row(i, c, -1, c, -1, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt,
                                 Kx, Ky, invv, periodic, order, lim, dt, 2, 0.0, sx, sy[0], fb,
-                                dqx[0], fy[0], frow)
+                                dqx[0], fy[0], frow, wlo[i], whi[i])
             if d > rate or d != d:
                 rate = d
             lo = min(lo, a0)
@@ -415,11 +443,11 @@ def fv_step_fused(c, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt, Kx, K
             if s < stages - 1:
                 _fv_row(i, cin, mi, rings[s], m, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, wt,
                         Kx, Ky, invv, periodic, order, lim, h, 0, 0.0, sx, sy[s], fb, dqx[s],
-                        fy[s], frow)
+                        fy[s], frow, wlo[i], whi[i])
             else:
                 d, a0, a1 = _fv_row(i, cin, mi, c, -1, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0,
                                     Wy1, wt, Kx, Ky, invv, periodic, order, lim, h, 1, a, sx,
-                                    sy[s], fb, dqx[s], fy[s], frow)
+                                    sy[s], fb, dqx[s], fy[s], frow, wlo[i], whi[i])
                 if d > rate or d != d:  # a NaN, once seen, stays
                     rate = d
                 lo = min(lo, a0)
