@@ -76,9 +76,8 @@ def _cell_sum(grid: Grid, fx: np.ndarray, fy: np.ndarray) -> np.ndarray:
 
 def row_windows(act: np.ndarray, periodic: bool) -> tuple[np.ndarray, np.ndarray]:
     """Column windows ``[lo[i], hi[i])`` of the row steps ``i = 0 .. ny`` of
-    ``fv_kernels._fv_row``:
-    the columns of the material cells of rows ``i - 2 .. i + 1`` (empty, ``lo = hi = 0``, if
-    there are none; the whole row, ``0 .. nx``, when periodic)."""
+    ``fv_kernels._fv_row``: the columns of the material cells of rows ``i - 2 .. i + 1``
+    (empty, ``lo = hi = 0``, if there are none; the whole row, ``0 .. nx``, when periodic)."""
     ny, nx = act.shape
     lo = np.zeros(ny + 1, np.int64)
     hi = np.zeros(ny + 1, np.int64)

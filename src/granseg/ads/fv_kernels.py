@@ -266,9 +266,9 @@ def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0,
     order left, right, bottom, top face with the arithmetic of :func:`fv_rhs` and the update
     of :func:`fv_step`, so the result is the same to the last bit.
 
-    Inner loops run over the columns ``lo .. hi - 1`` (``finite_volume.row_windows``: they hold
-    material cell of rows ``i - 2 .. i + 1``, so every cell and open face the row step needs;
-    the whole row when periodic) from a start known to be non-negative (no wrap-around
+    Inner loops run over the columns ``lo .. hi - 1`` (``finite_volume.row_windows``: they
+    hold every material cell of rows ``i - 2 .. i + 1``, so every cell and open face the row
+    step needs; the whole row when periodic) from a start known to be non-negative (no wrap-around
     checks) and select instead of branching, which lets them vectorise. Values outside the
     window are never read for a material cell or an open face.
     """
