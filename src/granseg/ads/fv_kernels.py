@@ -242,6 +242,17 @@ def _xflux(cl, cr, sl, sr, F, K):
     return F * cf - K * (cr - cl)
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _row_at(a0, a1, wt, out, lo, hi):
+    """Row data at the weight ``wt`` between two samples: ``a0`` itself when ``wt = 0``, else
+    ``(1 - wt) a0 + wt a1`` on the columns ``lo .. hi - 1``, written into ``out``."""
+    if wt == 0.0:
+        return a0
+    for j in range(lo, hi):
+        out[j] = (1.0 - wt) * a0[j] + wt * a1[j]
+    return out
+
+
 @njit(cache=True, error_model="numpy")
 def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0, Wx1, wt, Kx,
             Ky, invv, periodic, order, lim, h, mode, a, sx, sy, fb, dqx, fy, frow, lo, hi):
@@ -311,14 +322,7 @@ def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0,
                     sx[j] = _limit(ci[j] - ci[jm], ci[jp] - ci[j], lim)
                 else:
                     sx[j] = 0.0
-        if wt == 0.0:
-            fxi = Fx0[i]
-        else:
-            fa = Fx0[i]
-            fc = Fx1[i]
-            for j in range(lo, hi + 1):
-                fxr[j] = (1.0 - wt) * fa[j] + wt * fc[j]
-            fxi = fxr
+        fxi = _row_at(Fx0[i], Fx1[i], wt, fxr, lo, hi + 1)
         kx = Kx[i * kxi]
         oxi = ox[i]
         # x-face j lies between cells j - 1 and j; faces lo and hi of a window narrower than
@@ -334,14 +338,7 @@ def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0,
         if hasx:
             # x-face percolation: its open faces lie in the window (faces lo and hi of a
             # narrower window are closed)
-            if wt == 0.0:
-                wxi = Wx0[i]
-            else:
-                wa = Wx0[i]
-                wc = Wx1[i]
-                for j in range(lo, hi + 1):
-                    wxr[j] = (1.0 - wt) * wa[j] + wt * wc[j]
-                wxi = wxr
+            wxi = _row_at(Wx0[i], Wx1[i], wt, wxr, lo, hi + 1)
             for j in range(lo, hi + 1):
                 W = wxi[j]
                 if W == 0.0 or oxi[j] == 0 or (j == nx and periodic) or (j == 0 and not periodic):
@@ -358,19 +355,8 @@ def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0,
     fyi = fy[r]
     if 1 <= i < ny:
         # y-face i lies between rows i - 1 (below) and i (above)
-        if wt == 0.0:
-            Fi = Fy0[i]
-            Wi = Wy0[i]
-        else:
-            fa = Fy0[i]
-            fc = Fy1[i]
-            wa = Wy0[i]
-            wc = Wy1[i]
-            for j in range(lo, hi):
-                fyr[j] = (1.0 - wt) * fa[j] + wt * fc[j]
-                wyr[j] = (1.0 - wt) * wa[j] + wt * wc[j]
-            Fi = fyr
-            Wi = wyr
+        Fi = _row_at(Fy0[i], Fy1[i], wt, fyr, lo, hi)
+        Wi = _row_at(Wy0[i], Wy1[i], wt, wyr, lo, hi)
         ky = Ky[i * kyi]
         oyi = oy[i]
         cbr = cin[(i - 1) & mi]

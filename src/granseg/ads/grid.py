@@ -247,35 +247,34 @@ class Grid:
         gx = self.face_shear_x(vx, vy, active, ox, shear) * fx
         return np.where(ox, gx, 0.0), np.where(oy, gy * fy, 0.0)
 
-    def _ddy(self, f, active) -> np.ndarray:
-        """y-derivative at cell centres: central between material neighbours, else one-sided."""
-        fd = np.concatenate([f[:1], f[:-1]], axis=0)
-        fu = np.concatenate([f[1:], f[-1:]], axis=0)
-        ad = np.concatenate([np.zeros_like(active[:1]), active[:-1]], axis=0)
-        au = np.concatenate([active[1:], np.zeros_like(active[:1])], axis=0)
-        d = np.zeros_like(f)
-        both, down, up = ad & au, ad & ~au, au & ~ad
-        d[both] = ((fu - fd) / (2 * self.dy))[both]
-        d[down] = ((f - fd) / self.dy)[down]
-        d[up] = ((fu - f) / self.dy)[up]
-        return d
-
     def _ddx(self, f, active) -> np.ndarray:
         """x-derivative at cell centres: central between material neighbours, else one-sided."""
-        if self.periodic_x:
-            fl, fr = np.roll(f, 1, axis=1), np.roll(f, -1, axis=1)
-            al, ar = np.roll(active, 1, axis=1), np.roll(active, -1, axis=1)
+        return self._dd(f, active, 1, self.dx, self.periodic_x)
+
+    def _ddy(self, f, active) -> np.ndarray:
+        """y-derivative at cell centres: central between material neighbours, else one-sided."""
+        return self._dd(f, active, 0, self.dy, False)
+
+    @staticmethod
+    def _dd(f, active, axis: int, h: float, periodic: bool) -> np.ndarray:
+        """Derivative along ``axis`` of a cell field (spacing ``h``): central where both
+        neighbours are material, one-sided where one is, zero where none is."""
+        f = np.moveaxis(f, axis, -1)
+        active = np.moveaxis(active, axis, -1)
+        if periodic:
+            fl, fr = np.roll(f, 1, axis=-1), np.roll(f, -1, axis=-1)
+            al, ar = np.roll(active, 1, axis=-1), np.roll(active, -1, axis=-1)
         else:
-            fl = np.concatenate([f[:, :1], f[:, :-1]], axis=1)
-            fr = np.concatenate([f[:, 1:], f[:, -1:]], axis=1)
-            al = np.concatenate([np.zeros_like(active[:, :1]), active[:, :-1]], axis=1)
-            ar = np.concatenate([active[:, 1:], np.zeros_like(active[:, :1])], axis=1)
+            fl = np.concatenate([f[:, :1], f[:, :-1]], axis=-1)
+            fr = np.concatenate([f[:, 1:], f[:, -1:]], axis=-1)
+            al = np.concatenate([np.zeros_like(active[:, :1]), active[:, :-1]], axis=-1)
+            ar = np.concatenate([active[:, 1:], np.zeros_like(active[:, :1])], axis=-1)
         d = np.zeros_like(f)
         both, left, right = al & ar, al & ~ar, ar & ~al
-        d[both] = ((fr - fl) / (2 * self.dx))[both]
-        d[left] = ((f - fl) / self.dx)[left]
-        d[right] = ((fr - f) / self.dx)[right]
-        return d
+        d[both] = ((fr - fl) / (2 * h))[both]
+        d[left] = ((f - fl) / h)[left]
+        d[right] = ((fr - f) / h)[right]
+        return np.moveaxis(d, -1, axis)
 
 
 class Projector:
