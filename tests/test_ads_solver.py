@@ -280,9 +280,6 @@ def test_fused_step_is_the_reference_step_bit_for_bit(scheme, case):
                           Fy=np.stack([problem.Fy[0], 0.5 * problem.Fy[0]]),
                           gy=np.stack([problem.gy[0], 2.0 * problem.gy[0]]))
     st = FVStepper(ads.SCHEMES[scheme], problem)
-    if case == "drum":  # row steps skip the columns without material near them, or all
-        w = st.hi - st.lo
-        assert ((w > 0) & (w < problem.active.shape[1])).any() and (w == 0).any()
     rng = np.random.default_rng(3)
     a = np.where(problem.active, rng.uniform(0.05, 0.95, problem.active.shape), 0.0)
     b = a.copy()

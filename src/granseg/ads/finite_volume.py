@@ -74,27 +74,6 @@ def _cell_sum(grid: Grid, fx: np.ndarray, fy: np.ndarray) -> np.ndarray:
     return fx[:, :-1] + fx[:, 1:] + fy[:-1, :] + fy[1:, :]
 
 
-def row_windows(act: np.ndarray, periodic: bool) -> tuple[np.ndarray, np.ndarray]:
-    """Column windows ``[lo[i], hi[i])`` of the row steps ``i = 0 .. ny`` of
-    ``fv_kernels._fv_row``: the columns of the material cells of rows ``i - 2 .. i + 1``
-    (empty, ``lo = hi = 0``, if there are none; the whole row, ``0 .. nx``, when periodic)."""
-    ny, nx = act.shape
-    lo = np.zeros(ny + 1, np.int64)
-    hi = np.zeros(ny + 1, np.int64)
-    if periodic:
-        hi[:] = nx
-        return lo, hi
-    a = act != 0
-    any_ = a.any(axis=1)
-    first = np.where(any_, np.argmax(a, axis=1), nx)
-    last = np.where(any_, nx - np.argmax(a[:, ::-1], axis=1), 0)
-    for i in range(ny + 1):
-        r0, r1 = max(i - 2, 0), min(i + 2, ny)
-        if r0 < r1 and any_[r0:r1].any():
-            lo[i], hi[i] = first[r0:r1].min(), last[r0:r1].max()
-    return lo, hi
-
-
 class FVStepper:
     """Stepper of a :class:`FiniteVolumeScheme`."""
 
@@ -179,8 +158,6 @@ class FVStepper:
         self.dqx = np.zeros((s, 2, nx))
         self.fyrow = np.zeros((s, 2, nx))
         self.frow = np.zeros((4, nx + 1))
-        #: column windows of the row steps: the columns holding material near each row
-        self.lo, self.hi = row_windows(self.act, g.periodic_x)
         #: ``(min, max)`` of the material concentrations after the last step
         self.last_bounds = None
 
@@ -201,7 +178,7 @@ class FVStepper:
             c, self.rings, self.act, self.ox8, self.oy8, p.Fx[k0], p.Fx[k1], p.Fy[k0], p.Fy[k1],
             self.Wy[k0], self.Wy[k1], wx0, wx1, a, self.kx, self.ky, self.invv,
             p.grid.periodic_x, self.scheme.order, self.scheme.lim, dt, self.scheme.stages,
-            self.sx, self.sy, self.fb, self.dqx, self.fyrow, self.frow, self.lo, self.hi,
+            self.sx, self.sy, self.fb, self.dqx, self.fyrow, self.frow,
         )
         self.last_bounds = (lo, hi)
         return rate

@@ -243,19 +243,19 @@ def _xflux(cl, cr, sl, sr, F, K):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _row_at(a0, a1, wt, out, lo, hi):
+def _row_at(a0, a1, wt, out, n):
     """Row data at the weight ``wt`` between two samples: ``a0`` itself when ``wt = 0``, else
-    ``(1 - wt) a0 + wt a1`` on the columns ``lo .. hi - 1``, written into ``out``."""
+    ``(1 - wt) a0 + wt a1`` on the first ``n`` entries, written into ``out``."""
     if wt == 0.0:
         return a0
-    for j in range(lo, hi):
+    for j in range(n):
         out[j] = (1.0 - wt) * a0[j] + wt * a1[j]
     return out
 
 
 @njit(cache=True, error_model="numpy")
 def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0, Wx1, wt, Kx,
-            Ky, invv, periodic, order, lim, h, mode, a, sx, sy, fb, dqx, fy, frow, lo, hi):
+            Ky, invv, periodic, order, lim, h, mode, a, sx, sy, fb, dqx, fy, frow):
     """Row step ``i`` (0 <= i <= ny) of one forward-Euler stage ``cin + h L(cin) / V`` on the
     material cells: the limited slopes of row ``i`` (once per cell and direction), the fluxes
     of its x-faces and of y-face ``i`` (each once, advective, diffusive and percolation from the
@@ -277,11 +277,8 @@ def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0,
     order left, right, bottom, top face with the arithmetic of :func:`fv_rhs` and the update
     of :func:`fv_step`, so the result is the same to the last bit.
 
-    Inner loops run over the columns ``lo .. hi - 1`` (``finite_volume.row_windows``: they
-    hold every material cell of rows ``i - 2 .. i + 1``, so every cell and open face the row
-    step needs; the whole row when periodic) from a start known to be non-negative (no wrap-around
-    checks) and select instead of branching, which lets them vectorise. Values outside the
-    window are never read for a material cell or an open face.
+    Inner loops run over whole rows from a constant start (indices known to be non-negative,
+    so no wrap-around checks) and select instead of branching, which lets them vectorise.
     """
     ny, nx = act.shape
     kxi = 1 if Kx.shape[0] > 1 else 0
@@ -303,18 +300,16 @@ def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0,
                 cu = cin[(i + 1) & mi]
                 ad = act[i - 1]
                 au = act[i + 1]
-                for j in range(lo, hi):
+                for j in range(nx):
                     s = _limit(ci[j] - cd[j], cu[j] - ci[j], lim)
                     syr[j] = s if (ad[j] & au[j] & ai[j]) != 0 else 0.0
             else:
-                for j in range(lo, hi):
+                for j in range(nx):
                     syr[j] = 0.0
-            for j in range(max(lo, 1), min(hi, nx - 1)):
+            for j in range(1, nx - 1):
                 s = _limit(ci[j] - ci[j - 1], ci[j + 1] - ci[j], lim)
                 sx[j] = s if (ai[j - 1] & ai[j + 1] & ai[j]) != 0 else 0.0
             for j in (0, nx - 1):
-                if j < lo or j >= hi:
-                    continue
                 jm = j - 1 if j > 0 else nx - 1
                 jp = j + 1 if j < nx - 1 else 0
                 inner = periodic or (0 < j < nx - 1)
@@ -322,24 +317,21 @@ def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0,
                     sx[j] = _limit(ci[j] - ci[jm], ci[jp] - ci[j], lim)
                 else:
                     sx[j] = 0.0
-        fxi = _row_at(Fx0[i], Fx1[i], wt, fxr, lo, hi + 1)
+        fxi = _row_at(Fx0[i], Fx1[i], wt, fxr, nx + 1)
         kx = Kx[i * kxi]
         oxi = ox[i]
-        # x-face j lies between cells j - 1 and j; faces lo and hi of a window narrower than
-        # the row touch a cell outside the material: closed
-        for j in range(max(lo, 1), min(hi, nx)):
+        # x-face j lies between cells j - 1 and j
+        for j in range(1, nx):
             f = _xflux(ci[j - 1], ci[j], sx[j - 1], sx[j], fxi[j], kx[j])
             fb[j] = f if oxi[j] != 0 else 0.0
         f = 0.0
         if periodic and oxi[0] != 0:
             f = _xflux(ci[nx - 1], ci[0], sx[nx - 1], sx[0], fxi[0], kx[0])
-        fb[lo] = f if lo == 0 else 0.0
-        fb[hi] = f if hi == nx else 0.0
+        fb[0] = f
+        fb[nx] = f
         if hasx:
-            # x-face percolation: its open faces lie in the window (faces lo and hi of a
-            # narrower window are closed)
-            wxi = _row_at(Wx0[i], Wx1[i], wt, wxr, lo, hi + 1)
-            for j in range(lo, hi + 1):
+            wxi = _row_at(Wx0[i], Wx1[i], wt, wxr, nx + 1)
+            for j in range(nx + 1):
                 W = wxi[j]
                 if W == 0.0 or oxi[j] == 0 or (j == nx and periodic) or (j == 0 and not periodic):
                     continue
@@ -350,20 +342,20 @@ def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0,
                 fb[j] = fb[j] + _xperc(clf, crf, W)
             fb[nx] = fb[0] if periodic else fb[nx]
         dq = dqx[r]
-        for j in range(lo, hi):
+        for j in range(nx):
             dq[j] = fb[j] - fb[j + 1]
     fyi = fy[r]
     if 1 <= i < ny:
         # y-face i lies between rows i - 1 (below) and i (above)
-        Fi = _row_at(Fy0[i], Fy1[i], wt, fyr, lo, hi)
-        Wi = _row_at(Wy0[i], Wy1[i], wt, wyr, lo, hi)
+        Fi = _row_at(Fy0[i], Fy1[i], wt, fyr, nx)
+        Wi = _row_at(Wy0[i], Wy1[i], wt, wyr, nx)
         ky = Ky[i * kyi]
         oyi = oy[i]
         cbr = cin[(i - 1) & mi]
         car = ci
         sb = sy[1 - r]
         sa = sy[r]
-        for j in range(lo, hi):
+        for j in range(nx):
             F = Fi[j]
             W = Wi[j]
             cb = cbr[j]
@@ -385,7 +377,7 @@ def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0,
         bot = k >= 1
         top = k + 1 < ny
         if mode == 0:
-            for j in range(lo, hi):
+            for j in range(nx):
                 d = dk[j]
                 if bot:
                     d = d + fbot[j]
@@ -394,7 +386,7 @@ def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0,
                 new = ck[j] + h * d * invv[j]
                 ok[j] = new if ak[j] != 0 else ok[j]
         else:
-            for j in range(lo, hi):
+            for j in range(nx):
                 if ak[j] == 0:
                     continue
                 d = dk[j]
@@ -421,15 +413,14 @@ RING = 4
 
 @njit(cache=True, error_model="numpy")
 def fv_step_fused(c, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0, Wx1, wt, Kx, Ky,
-                  invv, periodic, order, lim, dt, stages, sx, sy, fb, dqx, fy, frow, wlo, whi):
+                  invv, periodic, order, lim, dt, stages, sx, sy, fb, dqx, fy, frow):
     """:func:`fv_step` (forward Euler or SSPRK(s,2)) as one sweep over the rows.
 
     The stages run as a wavefront: stage ``s`` steps row ``i - 2 s`` (:func:`_fv_row`) right
     after stage ``s - 1`` has produced the rows it reads, and hands its rows to stage ``s + 1``
     through ``rings[s]`` (:data:`RING` rows), so the face data are read from memory once per
     step and the intermediate stages never leave the cache. ``sy``, ``dqx``, ``fy`` hold two
-    rows per stage ``(stages, 2, nx)``; ``rings`` is ``(stages - 1, RING, nx)``; ``wlo``,
-    ``whi`` (ny + 1) are the column windows of the row steps (``row_windows``). Returns
+    rows per stage ``(stages, 2, nx)``; ``rings`` is ``(stages - 1, RING, nx)``. Returns
     ``(max |c_new - c_old| / dt, min c_new, max c_new)`` over material cells (1/s, 1, 1).
     """
     ny, nx = c.shape
@@ -440,7 +431,7 @@ def fv_step_fused(c, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0, Wx1,
         for i in range(ny + 1):
             d, a0, a1 = _fv_row(i, c, -1, c, -1, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1,
                                 Wx0, Wx1, wt, Kx, Ky, invv, periodic, order, lim, dt, 2, 0.0,
-                                sx, sy[0], fb, dqx[0], fy[0], frow, wlo[i], whi[i])
+                                sx, sy[0], fb, dqx[0], fy[0], frow)
             if d > rate or d != d:
                 rate = d
             lo = min(lo, a0)
@@ -462,11 +453,11 @@ def fv_step_fused(c, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0, Wx1,
             if s < stages - 1:
                 _fv_row(i, cin, mi, rings[s], m, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1,
                         Wx0, Wx1, wt, Kx, Ky, invv, periodic, order, lim, h, 0, 0.0, sx,
-                        sy[s], fb, dqx[s], fy[s], frow, wlo[i], whi[i])
+                        sy[s], fb, dqx[s], fy[s], frow)
             else:
                 d, a0, a1 = _fv_row(i, cin, mi, c, -1, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0,
                                     Wy1, Wx0, Wx1, wt, Kx, Ky, invv, periodic, order, lim, h,
-                                    1, a, sx, sy[s], fb, dqx[s], fy[s], frow, wlo[i], whi[i])
+                                    1, a, sx, sy[s], fb, dqx[s], fy[s], frow)
                 if d > rate or d != d:  # a NaN, once seen, stays
                     rate = d
                 lo = min(lo, a0)
