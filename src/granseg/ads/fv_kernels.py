@@ -83,38 +83,25 @@ def fv_rhs(c, act, Fx, Kx, Wx, Fy, Ky, Wy, sink, periodic, order, lim, dq):
             r = jf
             cl = c[i, l]
             cr = c[i, r]
-            if F > 0.0:
-                cf = cl
-                if order == 2:
-                    ll = l - 1
-                    if ll < 0:
-                        ll = nx - 1 if periodic else -1
-                    if ll >= 0 and act[i, ll]:
-                        cf = cl + 0.5 * _limit(cl - c[i, ll], cr - cl, lim)
-            else:
-                cf = cr
-                if order == 2:
-                    rr = r + 1
-                    if rr >= nx:
-                        rr = 0 if periodic else -1
-                    if rr >= 0 and act[i, rr]:
-                        cf = cr - 0.5 * _limit(c[i, rr] - cr, cr - cl, lim)
+            # face values of the left and the right cell (the limiter is symmetric in its
+            # arguments: the same values serve the advective and the percolation flux)
+            clf = cl
+            crf = cr
+            if order == 2:
+                ll = l - 1
+                if ll < 0:
+                    ll = nx - 1 if periodic else -1
+                if ll >= 0 and act[i, ll]:
+                    clf = cl + 0.5 * _limit(cl - c[i, ll], cr - cl, lim)
+                rr = r + 1
+                if rr >= nx:
+                    rr = 0 if periodic else -1
+                if rr >= 0 and act[i, rr]:
+                    crf = cr - 0.5 * _limit(c[i, rr] - cr, cr - cl, lim)
+            cf = clf if F > 0.0 else crf
             flux = F * cf - K * (cr - cl)
             if Wv != 0.0:
                 # percolation from the donor's to the receiver's face value (y-faces transposed)
-                clf = cl
-                crf = cr
-                if order == 2:
-                    ll = l - 1
-                    if ll < 0:
-                        ll = nx - 1 if periodic else -1
-                    if ll >= 0 and act[i, ll]:
-                        clf = cl + 0.5 * _limit(cl - c[i, ll], cr - cl, lim)
-                    rr = r + 1
-                    if rr >= nx:
-                        rr = 0 if periodic else -1
-                    if rr >= 0 and act[i, rr]:
-                        crf = cr - 0.5 * _limit(c[i, rr] - cr, cr - cl, lim)
                 flux = flux + _xperc(clf, crf, Wv)
             dq[i, l] -= flux
             dq[i, r] += flux
