@@ -12,8 +12,8 @@ CONFIG ?=
 SNAKEMAKE = $(VENV)/bin/snakemake --workflow-profile workflow/profiles/default -c$(CORES) \
 	$(if $(CONFIG),--configfile=$(CONFIG))
 
-# Threads: the explicit ADS kernels run one numba thread per Snakemake job; workqueue avoids
-# OpenMP spin barriers collapsing on shared 2-core machines.
+# Threads: the explicit ADS kernels run one numba thread per Snakemake job (set in the
+# Snakefile); workqueue avoids OpenMP spin barriers collapsing on shared 2-core machines.
 export NUMBA_THREADING_LAYER ?= workqueue
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1

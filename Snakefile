@@ -1,10 +1,16 @@
 # granseg: FEM flow + advection-diffusion-segregation (ADS) of binary granular blends.
 # This file only wires the workflow; rules live in workflow/rules, logic in src/granseg.
+import os
+
 from snakemake.utils import min_version, validate
 
 from granseg import scenes as gscenes
 
 min_version("9.0")
+
+# One numba thread per job: the jobs share the cores (-cN); the ADS kernels' row tiles would
+# only oversubscribe them. Set NUMBA_NUM_THREADS to override.
+os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 
 configfile: "config/config.yaml"

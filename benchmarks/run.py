@@ -15,11 +15,12 @@ steady states. Writes ``benchmarks/results/ads.csv`` (one row per measurement,
 with machine, versions and git revision) and prints a table.
 
 ``--cli`` instead times the command line as a user runs it: ``granseg ads`` on the lens drum at
-0.3 mm cells (500 across) to 1 s simulated, the default scheme and ``liu-lax-wendroff-numpy``
-alternately (``--repeat`` times each), wall and CPU time of each process and their ratio, split
-into the fixed part (start-up, imports, set-up, loading the compiled kernels: a run of one step)
-and the marching; plus a default run with an empty numba cache (compile time). Writes
-``benchmarks/results/ads_cli.csv``.
+0.3 mm cells (500 across) to 1 s simulated, the default scheme on one and on two numba threads
+(row tiles; numba's default threading layer, as in a user's shell) and
+``liu-lax-wendroff-numpy`` alternately (``--repeat`` times each), wall and CPU time of each
+process and their ratio, split into the fixed part (start-up, imports, set-up, loading the
+compiled kernels: a run of one step) and the marching; plus a default run with an empty numba
+cache (compile time). Writes ``benchmarks/results/ads_cli.csv``.
 
 ``--hopper`` instead times the moving-material stepper of the hopper discharges
 (:class:`granseg.ads.finite_volume.FVVariableStepper`) on a hopper flow file (default
@@ -140,11 +141,16 @@ def throughput(problem, name: str, seconds: float) -> dict:
             "x_bandwidth_bound": per_step / bound}
 
 
-def _cli_run(flow: Path, out: Path, scheme: str, t_end: float, env: dict) -> dict:
-    """One ``granseg ads`` process: wall and CPU time (s), steps and the solver's own time."""
+def _cli_run(flow: Path, out: Path, scheme: str, t_end: float, env: dict,
+             threads: int = 1) -> dict:
+    """One ``granseg ads`` process on ``threads`` numba threads: wall and CPU time (s), steps
+    and the solver's own time."""
     cmd = [sys.executable, "-m", "granseg.cli", "ads", str(flow), "--diffusivity", str(D),
            "--percolation-length", str(S), "--initial-fines", str(C0), "--t-end", str(t_end),
            "--output", str(out), "--scheme", scheme, "--quiet"]
+    env = dict(env, NUMBA_NUM_THREADS=str(threads))
+    if threads > 1:  # numba's default layer (OpenMP here), as a user's shell has it
+        env.pop("NUMBA_THREADING_LAYER", None)
     r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     subprocess.run(cmd, check=True, env=env)
@@ -152,19 +158,23 @@ def _cli_run(flow: Path, out: Path, scheme: str, t_end: float, env: dict) -> dic
     r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     import xarray as xr
 
-    with xr.open_dataset(out) as ds:
+    with xr.open_dataset(out, decode_times=False) as ds:
         a = dict(ds.attrs)
-    return {"scheme": scheme, "t_end_s": t_end, "wall_s": wall,
+    return {"scheme": scheme, "threads": threads, "row_tiles": a.get("row_tiles", 1),
+            "threading_layer": env.get("NUMBA_THREADING_LAYER", "numba default"),
+            "t_end_s": t_end, "wall_s": wall,
             "cpu_s": (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime),
             "steps": a["steps"], "dt_s": a["dt_s"], "solver_wall_s": a["wall_time_s"],
             "material_cells": a["material_cells"]}
 
 
 def cli_main(repeat: int, info: dict) -> int:
-    """``--cli``: the lens drum at 0.3 mm through ``granseg ads``, default vs NumPy paper scheme."""
-    env = dict(os.environ, OMP_NUM_THREADS="1", NUMBA_NUM_THREADS="1",
+    """``--cli``: the lens drum at 0.3 mm through ``granseg ads``: the default scheme on one
+    and on two threads against the NumPy paper scheme (one thread: NumPy's loops are serial)."""
+    env = dict(os.environ, OMP_NUM_THREADS="1",
                NUMBA_THREADING_LAYER=os.environ.get("NUMBA_THREADING_LAYER", "workqueue"))
-    paper = "liu-lax-wendroff-numpy"
+    paper, default = "liu-lax-wendroff-numpy", ads.DEFAULT_SCHEME
+    runs = [(default, 1), (default, 2), (paper, 1)]
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         flow = Path(tmp) / "lens_drum_0.3mm.nc"
@@ -173,16 +183,17 @@ def cli_main(repeat: int, info: dict) -> int:
         io.write_netcdf(analytic.lens_drum(radius=0.075, delta0=0.0148, omega=0.75, nx=500,
                                            ny=500), flow)
         out = Path(tmp) / "out.nc"
-        _cli_run(flow, out, ads.DEFAULT_SCHEME, 1e-5, env)  # fill the numba cache
-        for _ in range(repeat):  # alternate, so both see the same machine load
-            for scheme in (ads.DEFAULT_SCHEME, paper):
-                rows.append({"case": "cli-1s", **_cli_run(flow, out, scheme, 1.0, env)})
-            # one step: start-up, imports, set-up and loading the compiled kernels
-            rows.append({"case": "cli-fixed", **_cli_run(flow, out, ads.DEFAULT_SCHEME, 1e-5,
-                                                        env)})
+        for th in (1, 2):  # fill the numba cache
+            _cli_run(flow, out, default, 1e-5, env, th)
+        for _ in range(repeat):  # alternate, so all see the same machine load
+            for scheme, th in runs:
+                rows.append({"case": "cli-1s", **_cli_run(flow, out, scheme, 1.0, env, th)})
+            for th in (1, 2):  # one step: start-up, imports, set-up, loading the kernels
+                rows.append({"case": "cli-fixed", **_cli_run(flow, out, default, 1e-5, env,
+                                                            th)})
         cold = dict(env, NUMBA_CACHE_DIR=str(Path(tmp) / "numba-cache"))
         rows.append({"case": "cli-fixed-cold-cache",
-                     **_cli_run(flow, out, ads.DEFAULT_SCHEME, 1e-5, cold)})
+                     **_cli_run(flow, out, default, 1e-5, cold)})
     for r in rows:
         r.update(grid="500x500", **info)
     RESULTS.mkdir(parents=True, exist_ok=True)
@@ -193,28 +204,29 @@ def cli_main(repeat: int, info: dict) -> int:
         w.writeheader()
         w.writerows(rows)
 
-    def med(case, scheme, key):
-        return statistics.median(r[key] for r in rows
-                                 if r["case"] == case and r["scheme"] == scheme)
+    def med(case, scheme, th, key):
+        return statistics.median(r[key] for r in rows if r["case"] == case
+                                 and r["scheme"] == scheme and r["threads"] == th)
 
-    d_wall, p_wall = med("cli-1s", ads.DEFAULT_SCHEME, "wall_s"), med("cli-1s", paper, "wall_s")
-    d_cpu, p_cpu = med("cli-1s", ads.DEFAULT_SCHEME, "cpu_s"), med("cli-1s", paper, "cpu_s")
-    fixed_wall = med("cli-fixed", ads.DEFAULT_SCHEME, "wall_s")
-    fixed_cpu = med("cli-fixed", ads.DEFAULT_SCHEME, "cpu_s")
     cold = next(r for r in rows if r["case"] == "cli-fixed-cold-cache")
     print(f"machine: {info['platform']}, {info['cpu_count']} CPUs, numba {info['numba']}, "
           f"git {info['git_revision']}; granseg ads, lens drum 500x500 (0.3 mm), t_end = 1 s, "
           f"medians of {repeat} alternating runs")
-    for scheme in (ads.DEFAULT_SCHEME, paper):
-        steps = next(r["steps"] for r in rows if r["case"] == "cli-1s" and r["scheme"] == scheme)
-        print(f"  {scheme:<24} wall {med('cli-1s', scheme, 'wall_s'):6.2f} s  CPU "
-              f"{med('cli-1s', scheme, 'cpu_s'):6.2f} s  {steps} steps")
-    print(f"  ratio {paper} / {ads.DEFAULT_SCHEME}: wall {p_wall / d_wall:.2f}x, "
-          f"CPU {p_cpu / d_cpu:.2f}x")
-    print(f"  {ads.DEFAULT_SCHEME}: fixed part (one-step run) wall {fixed_wall:.2f} s / CPU "
-          f"{fixed_cpu:.2f} s, marching {d_wall - fixed_wall:.2f} s / {d_cpu - fixed_cpu:.2f} s; "
-          f"with an empty numba cache the one-step run takes {cold['wall_s']:.2f} s "
-          f"(compiling {cold['wall_s'] - fixed_wall:.2f} s)")
+    p_wall, p_cpu = med("cli-1s", paper, 1, "wall_s"), med("cli-1s", paper, 1, "cpu_s")
+    for scheme, th in runs:
+        r = next(r for r in rows if r["case"] == "cli-1s" and r["scheme"] == scheme
+                 and r["threads"] == th)
+        wall, cpu = med("cli-1s", scheme, th, "wall_s"), med("cli-1s", scheme, th, "cpu_s")
+        line = (f"  {scheme:<24} {th} thread{'s' if th > 1 else ' '} ({r['row_tiles']} tiles, "
+                f"{r['threading_layer']}): wall {wall:6.2f} s  CPU {cpu:6.2f} s  "
+                f"{r['steps']} steps")
+        if scheme != paper:
+            fixed = med("cli-fixed", scheme, th, "wall_s")
+            line += (f"; {paper} / this: wall {p_wall / wall:.2f}x, CPU {p_cpu / cpu:.2f}x; "
+                     f"fixed part (one-step run) {fixed:.2f} s, marching {wall - fixed:.2f} s")
+        print(line)
+    print(f"  with an empty numba cache the one-step run takes {cold['wall_s']:.2f} s "
+          f"(compiling {cold['wall_s'] - med('cli-fixed', default, 1, 'wall_s'):.2f} s)")
     print(f"written {path}")
     return 0
 

@@ -247,22 +247,18 @@ def test_implicit_steady_solver_axisymmetric_conserves_and_agrees():
     assert abs(b.attrs["large_relative_change"]) < 1e-12
 
 
-@pytest.mark.parametrize("scheme, case", [
-    ("muscl-vanleer", "drum"), ("muscl-vanleer-rk2", "drum"), ("muscl-minmod", "axisymmetric"),
-    ("upwind", "periodic"), ("muscl-vanleer", "periodic"), ("muscl-vanleer", "d-field"),
-    ("muscl-vanleer", "two-samples"),
-])
-def test_fused_step_is_the_reference_step_bit_for_bit(scheme, case):
-    """The fused, wavefront kernel (fv_kernels.fv_step_fused) gives the same bits as the
-    reference kernel fv_kernels.fv_step (fv_rhs per stage) with the interpolated coefficients."""
+def _fused_case(case):
+    """A problem for the fused-step tests: the lens drum (``drum``; ``d-field``: with a D field;
+    ``two-samples``: two flow samples), a sheared layer (``periodic``, ``axisymmetric``); a
+    ``-gt`` suffix percolates normal to the streamlines (x-face percolation too)."""
     from dataclasses import replace
 
-    from granseg.ads import fv_kernels
-    from granseg.ads.finite_volume import FVStepper
     from granseg.ads.problem import build_problem
     from granseg.ads.solver import as_flow
 
     D_ = D
+    direction = "shear_normal" if case.endswith("-gt") else "gravity"
+    case = case.removesuffix("-gt")
     if case in ("drum", "d-field", "two-samples"):
         flow = analytic.lens_drum(radius=0.075, delta0=0.0148, omega=0.75, nx=40, ny=40)
     else:
@@ -273,12 +269,28 @@ def test_fused_step_is_the_reference_step_bit_for_bit(scheme, case):
     if case == "d-field":
         X = np.meshgrid(flow.x, flow.y)[0]
         D_ = np.where(X < 0, D, 5 * D)[None]
-    problem, _ = build_problem(flow, D=D_, S=S, shear="dvx_dy", threshold=0.5)
+    problem, _ = build_problem(flow, D=D_, S=S, shear="dvx_dy", threshold=0.5,
+                               direction=direction)
     if case == "two-samples":  # coefficients interpolated in time inside the kernel
         problem = replace(problem, times=np.array([0.0, 1.0]),
                           Fx=np.stack([problem.Fx[0], 0.5 * problem.Fx[0]]),
                           Fy=np.stack([problem.Fy[0], 0.5 * problem.Fy[0]]),
                           gy=np.stack([problem.gy[0], 2.0 * problem.gy[0]]))
+    return problem
+
+
+@pytest.mark.parametrize("scheme, case", [
+    ("muscl-vanleer", "drum"), ("muscl-vanleer-rk2", "drum"), ("muscl-minmod", "axisymmetric"),
+    ("upwind", "periodic"), ("muscl-vanleer", "periodic"), ("muscl-vanleer", "d-field"),
+    ("muscl-vanleer", "two-samples"),
+])
+def test_fused_step_is_the_reference_step_bit_for_bit(scheme, case):
+    """The fused, wavefront kernel (fv_kernels.fv_step_fused) gives the same bits as the
+    reference kernel fv_kernels.fv_step (fv_rhs per stage) with the interpolated coefficients."""
+    from granseg.ads import fv_kernels
+    from granseg.ads.finite_volume import FVStepper
+
+    problem = _fused_case(case)
     st = FVStepper(ads.SCHEMES[scheme], problem)
     rng = np.random.default_rng(3)
     a = np.where(problem.active, rng.uniform(0.05, 0.95, problem.active.shape), 0.0)
@@ -296,3 +308,29 @@ def test_fused_step_is_the_reference_step_bit_for_bit(scheme, case):
         assert ra == rb
     assert np.array_equal(a, b)
     assert st.last_bounds == (a[problem.active].min(), a[problem.active].max())
+
+
+@pytest.mark.parametrize("scheme, case, tiles", [
+    ("muscl-vanleer", "drum", 2), ("muscl-vanleer", "drum", 3), ("muscl-vanleer-rk2", "drum", 2),
+    ("muscl-vanleer", "d-field", 2), ("muscl-vanleer", "two-samples", 2),
+    ("muscl-minmod", "axisymmetric", 2), ("muscl-vanleer", "periodic", 2),
+    ("muscl-vanleer", "drum-gt", 2), ("muscl-vanleer", "periodic-gt", 3),
+])
+def test_tiled_step_is_the_one_sweep_step_bit_for_bit(scheme, case, tiles):
+    """Row tiles stepped apart (fv_kernels.fv_step_tiled; sequentially here if numba has one
+    thread) give the bits, the rate and the bounds of the one-sweep fused step."""
+    from granseg.ads.finite_volume import FVStepper
+
+    problem = _fused_case(case)
+    one, tiled = FVStepper(ads.SCHEMES[scheme], problem), FVStepper(ads.SCHEMES[scheme], problem)
+    assert one.set_tiles(1) == 1
+    # 40 and 16 rows: allow tiles of one row per stage
+    assert tiled.set_tiles(tiles, rows_per_stage=1) == tiles
+    rng = np.random.default_rng(4)
+    a = np.where(problem.active, rng.uniform(0.05, 0.95, problem.active.shape), 0.0)
+    b = a.copy()
+    dt = 0.9 * one.dt_limit
+    for k in range(12):
+        assert tiled.step(a, 0.1 + k * dt, dt) == one.step(b, 0.1 + k * dt, dt)
+        assert tiled.last_bounds == one.last_bounds
+    assert np.array_equal(a, b)

@@ -68,6 +68,9 @@ CASES = {
     "bad scheme": (None, ["--scheme", "crank"], "unknown scheme 'crank'"),
     "missing initial file": (None, ["--initial-fines", "nofile.nc"], "file not found"),
     "not a number": (None, ["--t-end", "soon"], "invalid float value"),
+    # ENV has NUMBA_NUM_THREADS=1: the one thread allowed
+    "zero threads": (None, ["--threads", "0"], "--threads must lie in [1, 1]"),
+    "too many threads": (None, ["--threads", "2"], "--threads must lie in [1, 1]"),
 }
 
 
@@ -86,6 +89,25 @@ def test_bad_input_one_line_error_and_no_output(flow, tmp_path, case):
     assert len(lines) == 1 and lines[0].startswith("error: ") and message in lines[0], r.stderr
     assert out.read_bytes() == b"previous result"  # an existing OUT.nc survives untouched
     assert sorted(p.name for p in tmp_path.iterdir() if p.name.startswith(".")) == []
+
+
+def test_threads_give_the_same_bits(tmp_path):
+    """--threads 2 steps row tiles on two threads (160 x 160 lens drum: 80 material rows, two
+    tiles) and writes the same concentrations, to the last bit, as one thread."""
+    flow = io.write_netcdf(analytic.lens_drum(radius=0.075, delta0=0.0148, omega=0.75, nx=160,
+                                              ny=160), tmp_path / "flow.nc")
+    env = dict(ENV, NUMBA_NUM_THREADS="2")
+    got = {}
+    for n in (1, 2):
+        out = tmp_path / f"c{n}.nc"
+        r = subprocess.run([sys.executable, "-m", "granseg.cli", "ads", str(flow), *BASE,
+                            "--t-end", "0.02", "--output", str(out), "--threads", str(n),
+                            "--quiet"], capture_output=True, text=True, env=env, timeout=300)
+        assert r.returncode == 0, r.stderr
+        with io.open_dataset(out) as ds:
+            got[n] = (ds["concentration_small"].values, ds.attrs["row_tiles"])
+    assert got[1][1] == 1 and got[2][1] == 2
+    np.testing.assert_array_equal(got[1][0], got[2][0])
 
 
 def test_nonexistent_flow_file(tmp_path):

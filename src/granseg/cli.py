@@ -68,6 +68,9 @@ def _ads_arguments(p: argparse.ArgumentParser) -> None:
                    "state by implicit pseudo-time iterations")
     p.add_argument("--material-threshold", type=float, default=0.5,
                    help="material cells: material_fraction >= this (default 0.5)")
+    p.add_argument("--threads", type=int, metavar="N",
+                   help="threads of the finite-volume step (row tiles, the same bits as one "
+                   "thread; default: numba's thread count, NUMBA_NUM_THREADS or all cores)")
     p.add_argument("--quiet", action="store_true", help="no progress output")
 
 
@@ -77,6 +80,14 @@ def _ads_arguments(p: argparse.ArgumentParser) -> None:
 def _ads_run(args) -> int:
     from .ads import run
 
+    if args.threads is not None:
+        import numba
+
+        top = numba.config.NUMBA_NUM_THREADS
+        if not 1 <= args.threads <= top:
+            raise _UsageError(f"--threads must lie in [1, {top}] (NUMBA_NUM_THREADS), got "
+                              f"{args.threads}")
+        numba.set_num_threads(args.threads)
     try:
         c0 = float(args.initial_fines)
     except ValueError:

@@ -9,6 +9,7 @@ material moves (a discharging hopper), with the cut-cell corrections of
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from . import fv_kernels, moving_kernels
@@ -160,6 +161,30 @@ class FVStepper:
         self.frow = np.zeros((4, nx + 1))
         #: ``(min, max)`` of the material concentrations after the last step
         self.last_bounds = None
+        self.set_tiles(numba.get_num_threads())
+
+    def set_tiles(self, n: int, rows_per_stage: int = 8) -> int:
+        """Step in up to ``n`` row tiles, in parallel on numba's threads
+        (:func:`fv_kernels.fv_step_tiled`; the same bits as one sweep), each with about as many
+        material cells and at least ``rows_per_stage`` rows per stage (a tile recomputes two
+        rows per stage beyond each of its edges); forward Euler and transient fields with
+        moving material take one sweep. Returns the number of tiles used."""
+        p, s = self.p, self.scheme.stages
+        ny, nx = p.grid.shape
+        n = max(1, min(int(n), ny // (rows_per_stage * s)))
+        if s < 2 or p.parts is not None:
+            n = 1
+        self.tiles = n
+        if n > 1:
+            cum = np.cumsum(p.active.sum(axis=1))
+            cuts = np.searchsorted(cum, cum[-1] * np.arange(1, n) / n)
+            self.bounds = np.unique(np.concatenate([[0], cuts, [ny]])).astype(np.int64)
+            self.tiles = t = self.bounds.size - 1
+            self.tile_bufs = tuple(np.zeros((t,) + a.shape) for a in (
+                self.rings, self.sx, self.sy, self.fb, self.dqx, self.fyrow, self.frow))
+            self.c0 = np.zeros((ny, nx))
+            self.res = np.zeros((t, 3))
+        return self.tiles
 
     def conductances(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Diffusive face conductances ``(Kx, Ky)`` at time ``t`` (linear between samples)."""
@@ -174,12 +199,16 @@ class FVStepper:
         k0, k1, a = p.weights(tm)
         wx0, wx1 = ((self.no_wx, self.no_wx) if self.Wx is None
                     else (self.Wx[k0], self.Wx[k1]))
-        rate, lo, hi = fv_kernels.fv_step_fused(
-            c, self.rings, self.act, self.ox8, self.oy8, p.Fx[k0], p.Fx[k1], p.Fy[k0], p.Fy[k1],
-            self.Wy[k0], self.Wy[k1], wx0, wx1, a, self.kx, self.ky, self.invv,
-            p.grid.periodic_x, self.scheme.order, self.scheme.lim, dt, self.scheme.stages,
-            self.sx, self.sy, self.fb, self.dqx, self.fyrow, self.frow,
-        )
+        args = (self.act, self.ox8, self.oy8, p.Fx[k0], p.Fx[k1], p.Fy[k0], p.Fy[k1],
+                self.Wy[k0], self.Wy[k1], wx0, wx1, a, self.kx, self.ky, self.invv,
+                p.grid.periodic_x, self.scheme.order, self.scheme.lim, dt, self.scheme.stages)
+        if self.tiles > 1:
+            rings, sx, sy, fb, dqx, fyrow, frow = self.tile_bufs
+            rate, lo, hi = fv_kernels.fv_step_tiled(c, self.c0, self.bounds, rings, *args, sx,
+                                                    sy, fb, dqx, fyrow, frow, self.res)
+        else:
+            rate, lo, hi = fv_kernels.fv_step_fused(c, self.rings, *args, self.sx, self.sy,
+                                                    self.fb, self.dqx, self.fyrow, self.frow)
         self.last_bounds = (lo, hi)
         return rate
 

@@ -29,7 +29,7 @@ an edit of the callee.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 #: limiter ids understood by the kernels
 LIMITERS = {"vanleer": 0, "minmod": 1, "mc": 2}
@@ -220,7 +220,6 @@ def fv_step_variable(q, m, act, Fx0, Fy0, Fx1, Fy1, sink0, sink1, Kx, Ky, Wy0, W
     return out_m, out_q
 
 
-
 @njit(cache=True, inline="always", error_model="numpy")
 def _xflux(cl, cr, sl, sr, F, K):
     """Net rightward fines transport through an x-face: MUSCL face value from the limited
@@ -242,7 +241,7 @@ def _row_at(a0, a1, wt, out, n):
 
 @njit(cache=True, error_model="numpy")
 def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0, Wx1, wt, Kx,
-            Ky, invv, periodic, order, lim, h, mode, a, sx, sy, fb, dqx, fy, frow):
+            Ky, invv, periodic, order, lim, h, mode, a, sx, sy, fb, dqx, fy, frow, klo, khi):
     """Row step ``i`` (0 <= i <= ny) of one forward-Euler stage ``cin + h L(cin) / V`` on the
     material cells: the limited slopes of row ``i`` (once per cell and direction), the fluxes
     of its x-faces and of y-face ``i`` (each once, advective, diffusive and percolation from the
@@ -254,7 +253,8 @@ def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0,
     the rows are stepped in order. ``mode`` 0: a stage, ``out = cin + h L / V``; 1: the last
     SSPRK(s,2) stage, ``out = a out + (1 - a) (cin + h L / V)`` (``out`` holding the state at
     the start of the step); 2: forward Euler in place. Modes 1 and 2 return ``(max |new - old|,
-    min new, max new)`` over the material cells of the row. Face data are ``(1 - wt) F0 +
+    min new, max new)`` over the material cells of the row. Only rows ``klo <= i - 1 < khi``
+    are updated (others keep their values, in no reduction). Face data are ``(1 - wt) F0 +
     wt F1`` (``F0`` itself when ``wt = 0``), interpolated row by row into ``frow``; ``Kx`` /
     ``Ky`` hold one row (the same for every row of faces; applied on open faces only) or one
     row per row of faces. ``sy``, ``dqx``, ``fy`` (2 rows each) carry a stage's rows from one
@@ -353,7 +353,7 @@ def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0,
             perc = W * caf * (1.0 - cbf) if W > 0.0 else 0.0
             f = F * cf - ky[j] * (ca - cb) - perc
             fyi[j] = f if oyi[j] != 0 else 0.0
-    if i >= 1:
+    if klo + 1 <= i <= khi:
         # row k = i - 1 has all its fluxes: update it
         k = i - 1
         ck = cin[k & mi]
@@ -418,35 +418,81 @@ def fv_step_fused(c, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0, Wx1,
         for i in range(ny + 1):
             d, a0, a1 = _fv_row(i, c, -1, c, -1, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1,
                                 Wx0, Wx1, wt, Kx, Ky, invv, periodic, order, lim, dt, 2, 0.0,
-                                sx, sy[0], fb, dqx[0], fy[0], frow)
+                                sx, sy[0], fb, dqx[0], fy[0], frow, 0, ny)
             if d > rate or d != d:
                 rate = d
             lo = min(lo, a0)
             hi = max(hi, a1)
         return rate / dt, lo, hi
+    rate, lo, hi = _sweep(c, c, 0, ny, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0,
+                          Wx1, wt, Kx, Ky, invv, periodic, order, lim, dt, stages, sx, sy, fb,
+                          dqx, fy, frow)
+    return rate / dt, lo, hi
+
+
+@njit(cache=True, error_model="numpy")
+def _sweep(c0, c, r0, r1, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0, Wx1, wt, Kx,
+           Ky, invv, periodic, order, lim, dt, stages, sx, sy, fb, dqx, fy, frow):
+    """The SSPRK(s,2) wavefront of :func:`fv_step_fused` (``stages >= 2``) for rows ``r0 <= k
+    < r1`` of ``c``, the state at the start of the step read from ``c0`` (``c`` itself for the
+    whole grid). Stage ``s`` of ``S`` must be right on rows ``r0 - 2 (S - 1 - s)`` to ``r1 + 2
+    (S - 1 - s)`` (the MUSCL stencil reaches two rows): it steps those and one more below (the
+    slopes of the first face). Returns ``(max |c_new - c_old|, min, max c_new)`` there."""
+    ny, nx = c.shape
     h = dt / (stages - 1)
     m = RING - 1
     a = 1.0 / stages
     rate = 0.0
     lo = np.inf
     hi = -np.inf
-    for it in range(ny + 1 + 2 * (stages - 1)):
+    top = stages - 1
+    it0 = max(r0 - 2 * top - 1, 0)
+    it1 = min(r1 + 2 * top, ny) + 2 * top
+    for it in range(it0, it1 + 1):
         for s in range(stages):
             i = it - 2 * s
-            if i < 0 or i > ny:
+            a0 = max(r0 - 2 * (top - s), 0)
+            b0 = min(r1 + 2 * (top - s), ny)
+            if i < max(a0 - 1, 0) or i > b0:
                 continue
-            cin = c if s == 0 else rings[s - 1]
+            cin = c0 if s == 0 else rings[s - 1]
             mi = -1 if s == 0 else m
-            if s < stages - 1:
+            if s < top:
                 _fv_row(i, cin, mi, rings[s], m, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1,
                         Wx0, Wx1, wt, Kx, Ky, invv, periodic, order, lim, h, 0, 0.0, sx,
-                        sy[s], fb, dqx[s], fy[s], frow)
+                        sy[s], fb, dqx[s], fy[s], frow, a0, b0)
             else:
-                d, a0, a1 = _fv_row(i, cin, mi, c, -1, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0,
-                                    Wy1, Wx0, Wx1, wt, Kx, Ky, invv, periodic, order, lim, h,
-                                    1, a, sx, sy[s], fb, dqx[s], fy[s], frow)
+                d, l, u = _fv_row(i, cin, mi, c, -1, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0,
+                                  Wy1, Wx0, Wx1, wt, Kx, Ky, invv, periodic, order, lim, h, 1,
+                                  a, sx, sy[s], fb, dqx[s], fy[s], frow, r0, r1)
                 if d > rate or d != d:  # a NaN, once seen, stays
                     rate = d
-                lo = min(lo, a0)
-                hi = max(hi, a1)
+                lo = min(lo, l)
+                hi = max(hi, u)
+    return rate, lo, hi
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def fv_step_tiled(c, c0, bounds, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0, Wx1,
+                  wt, Kx, Ky, invv, periodic, order, lim, dt, stages, sx, sy, fb, dqx, fy, frow,
+                  res):
+    """:func:`fv_step_fused` (``stages >= 2``) on row tiles ``bounds[t] <= k < bounds[t + 1]``
+    in parallel (numba threads), each a :func:`_sweep` with its own buffers (those of
+    :func:`fv_step_fused` with a leading tile axis; ``res`` ``(tiles, 3)``) reading the start
+    state from ``c0`` (a copy made here): each row gets the one-sweep arithmetic, bit for bit."""
+    tiles = bounds.shape[0] - 1
+    c0[:, :] = c
+    for t in prange(tiles):
+        d, l, u = _sweep(c0, c, bounds[t], bounds[t + 1], rings[t], act, ox, oy, Fx0, Fx1, Fy0,
+                         Fy1, Wy0, Wy1, Wx0, Wx1, wt, Kx, Ky, invv, periodic, order, lim, dt,
+                         stages, sx[t], sy[t], fb[t], dqx[t], fy[t], frow[t])
+        res[t, 0], res[t, 1], res[t, 2] = d, l, u
+    rate = 0.0
+    lo = np.inf
+    hi = -np.inf
+    for t in range(tiles):
+        if res[t, 0] > rate or res[t, 0] != res[t, 0]:
+            rate = res[t, 0]
+        lo = min(lo, res[t, 1])
+        hi = max(hi, res[t, 2])
     return rate / dt, lo, hi
