@@ -1,29 +1,25 @@
-"""Compiled (numba, single-thread) finite-volume loops of the ADS schemes.
+"""Compiled (numba) finite-volume loops of the ADS schemes.
 
 The kernels work on fines concentration ``c`` (ny, nx), a material mask, face volume fluxes
 ``Fx`` (ny, nx+1) / ``Fy`` (ny+1, nx), diffusive conductances ``K = D A / h`` and percolation
-conductances ``W = S |gamma| A`` (y-faces), all zero on closed faces. The net
-upward/rightward fines transport through a face is
+conductances ``W = S |gamma| A``, all zero on closed faces. The net upward/rightward fines
+transport through a face is
 
     F c_face - K (c_R - c_L) - W c_above,face (1 - c_below,face)        (y-faces)
     F c_face - K (c_R - c_L) + Wx c_donor,face (1 - c_receiver,face)      (x-faces)
 
-where the x-face percolation (signed ``Wx``, only for the ``shear_normal`` direction; an empty
-``(0, 0)`` array means none and leaves the paper's path as it was) moves fines from the donor,
-the left cell if ``Wx > 0`` and the right one if ``Wx < 0``, to the receiver: the y-face flux
-transposed, with the same face values; and ``c_face`` is the upwind value (first order) or
-the upwind value plus half a limited slope (MUSCL, second order). Steps of a steady-field
-stepper run in :func:`fv_step_fused` (every stage in one wavefront sweep over the rows,
-:func:`_fv_row`); :func:`fv_rhs` and :func:`fv_step` are the plain reference it agrees with
-bit for bit (tested), and :func:`fv_rhs` also serves the moving-material step
-:func:`fv_step_variable` and the implicit steady solver. The loops around the moving-material
-step are in :mod:`granseg.ads.moving_kernels`, the paper's Lax-Wendroff
-update in :mod:`granseg.ads.lw_kernels`.
+with ``c_face`` the upwind value (first order) or it plus half a limited slope (MUSCL). The
+x-face percolation (signed ``Wx``, ``shear_normal`` direction only; an empty ``(0, 0)`` array
+means none) moves fines from the donor (left if ``Wx > 0``) to the receiver with the same face
+values. Steady-field steps run in :func:`fv_step_fused` (all stages in one wavefront sweep over
+the rows, :func:`_fv_row`; in row tiles on threads, :func:`fv_step_tiled`); :func:`fv_rhs` and
+:func:`fv_step` are the plain reference they agree with bit for bit (tested), and
+:func:`fv_rhs` serves the moving-material step :func:`fv_step_variable` (its loops are in
+:mod:`granseg.ads.moving_kernels`) and the implicit steady solver.
 
 Every compiled function here calls only compiled functions of this module: numba's cache
-(``cache=True``) checks the source file of the function it compiled, not of the functions it
-calls or inlines, so a kernel split from its callees would keep running a stale build after
-an edit of the callee.
+(``cache=True``) checks the source file of the function it compiled, not of its callees, so
+a kernel split from its callees would keep running a stale build after an edit of the callee.
 """
 
 from __future__ import annotations
@@ -36,17 +32,44 @@ LIMITERS = {"vanleer": 0, "minmod": 1, "mc": 2}
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def _vanleer(a, b):
+    return 0.0 if a * b <= 0.0 else 2.0 * a * b / (a + b)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _minmod(a, b):
+    return 0.0 if a * b <= 0.0 else (a if abs(a) < abs(b) else b)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _mc(a, b):
+    s = 1.0 if a > 0 else -1.0
+    return 0.0 if a * b <= 0.0 else s * min(abs(0.5 * (a + b)), 2.0 * abs(a), 2.0 * abs(b))
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def _limit(a, b, lim):
     """Limited slope from one-sided differences ``a``, ``b``; ``|s| <= 2 min(|a|, |b|)``."""
-    if a * b <= 0.0:
-        return 0.0
+    return _vanleer(a, b) if lim == 0 else _minmod(a, b) if lim == 1 else _mc(a, b)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _slopes(out, lo, mid, hi, mlo, mmid, mhi, lim):
+    """``out[j]``: the limited slope of ``mid[j]`` between ``lo[j]`` and ``hi[j]`` where the
+    three cells are material (masks ``mlo``, ``mmid``, ``mhi``), else 0. One loop per limiter:
+    each vectorises without the others' arithmetic (10 % of the fused step, measured)."""
     if lim == 0:
-        return 2.0 * a * b / (a + b)
-    if lim == 1:
-        return a if abs(a) < abs(b) else b
-    m = 0.5 * (a + b)
-    s = 1.0 if a > 0 else -1.0
-    return s * min(abs(m), 2.0 * abs(a), 2.0 * abs(b))
+        for j in range(out.shape[0]):
+            s = _vanleer(mid[j] - lo[j], hi[j] - mid[j])
+            out[j] = s if (mlo[j] & mhi[j] & mmid[j]) != 0 else 0.0
+    elif lim == 1:
+        for j in range(out.shape[0]):
+            s = _minmod(mid[j] - lo[j], hi[j] - mid[j])
+            out[j] = s if (mlo[j] & mhi[j] & mmid[j]) != 0 else 0.0
+    else:
+        for j in range(out.shape[0]):
+            s = _mc(mid[j] - lo[j], hi[j] - mid[j])
+            out[j] = s if (mlo[j] & mhi[j] & mmid[j]) != 0 else 0.0
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -143,10 +166,7 @@ def fv_step(c, invm, act, Fx, Kx, Wx, Fy, Ky, Wy, sink, periodic, order, lim, dt
     so it is bounded for ``dt <= (s - 1) dt_FE``. Returns ``max |c_new - c_old| / dt`` (1/s).
     """
     ny, nx = c.shape
-    if stages == 1:
-        h = dt
-    else:
-        h = dt / (stages - 1)
+    h = dt if stages == 1 else dt / (stages - 1)
     for i in range(ny):
         for j in range(nx):
             c0[i, j] = c[i, j]
@@ -182,10 +202,9 @@ def fv_step_variable(q, m, act, Fx0, Fy0, Fx1, Fy1, sink0, sink1, Kx, Ky, Wy0, W
     from the ``*0`` arrays (start of step) to the ``*1`` arrays (end of step).
 
     ``dm = -div F - sink``; exchange fluxes (diffusion, percolation) are scaled by the smaller
-    fill ``m / V`` of the two cells via ``Kx, Ky, Wy`` (and ``Wx``, empty ``(0, 0)`` arrays
-    for the paper's direction) prepared by the caller. A cell with
-    ``m <= mfloor`` (emptied) keeps the concentration it last had in ``c``, so the last of its
-    material leaves with its own concentration. The concentrations that set the face fluxes are
+    fill ``m / V`` of the two cells via ``Kx, Ky, Wy`` (and ``Wx``, ``(0, 0)`` for none) from
+    the caller. A cell with ``m <= mfloor`` (emptied) keeps the concentration it last had in
+    ``c``, so the last of its material leaves with its own concentration. The concentrations that set the face fluxes are
     ``q / m`` clipped to [0, 1]: the update stays conservative (flux form, whatever the face
     values), and a nearly empty cell cannot export an unbounded ``q / m``; the caller restores
     ``0 <= q <= m`` afterwards (:func:`granseg.ads.cut_cell.redistribute`). Returns the
@@ -243,36 +262,29 @@ def _row_at(a0, a1, wt, out, n):
 def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0, Wx1, wt, Kx,
             Ky, invv, periodic, order, lim, h, mode, a, sx, sy, fb, dqx, fy, frow, klo, khi):
     """Row step ``i`` (0 <= i <= ny) of one forward-Euler stage ``cin + h L(cin) / V`` on the
-    material cells: the limited slopes of row ``i`` (once per cell and direction), the fluxes
-    of its x-faces and of y-face ``i`` (each once, advective, diffusive and percolation from the
-    same face values), then the update of row ``i - 1``, whose fluxes are then all known.
+    material cells: the limited slopes of row ``i``, the fluxes of its x-faces and of y-face
+    ``i`` (each once, from the same face values), then the update of row ``i - 1``.
 
-    Row ``k`` of the input is ``cin[k & mi]`` and of the output ``out[k & mo]`` (``mi``, ``mo``:
-    -1 for whole arrays, ``2^n - 1`` for rings of ``2^n`` rows). Row step ``i`` reads input
-    rows ``i - 1 .. i + 1`` and writes output row ``i - 1``, so ``out`` may be ``cin`` when
-    the rows are stepped in order. ``mode`` 0: a stage, ``out = cin + h L / V``; 1: the last
-    SSPRK(s,2) stage, ``out = a out + (1 - a) (cin + h L / V)`` (``out`` holding the state at
-    the start of the step); 2: forward Euler in place. Modes 1 and 2 return ``(max |new - old|,
-    min new, max new)`` over the material cells of the row. Only rows ``klo <= i - 1 < khi``
-    are updated (others keep their values, in no reduction). Face data are ``(1 - wt) F0 +
-    wt F1`` (``F0`` itself when ``wt = 0``), interpolated row by row into ``frow``; ``Kx`` /
-    ``Ky`` hold one row (the same for every row of faces; applied on open faces only) or one
-    row per row of faces. ``sy``, ``dqx``, ``fy`` (2 rows each) carry a stage's rows from one
-    row step to the next; ``sx``, ``fb`` (nx + 1) are scratch, and ``sx`` must be zero for
-    ``order = 1``; ``frow`` is ``(4, nx + 1)``. ``Wx0``, ``Wx1``: x-face percolation, empty
-    ``(0, 0)`` arrays for none (the paper's direction). The fluxes of a cell are summed in the
-    order left, right, bottom, top face with the arithmetic of :func:`fv_rhs` and the update
-    of :func:`fv_step`, so the result is the same to the last bit.
-
-    Inner loops run over whole rows from a constant start (indices known to be non-negative,
-    so no wrap-around checks) and select instead of branching, which lets them vectorise.
+    Row ``k`` of the input is ``cin[k & mi]``, of the output ``out[k & mo]`` (``mi``, ``mo``: -1
+    for whole arrays, ``2^n - 1`` for rings of ``2^n`` rows); step ``i`` reads input rows ``i -
+    1 .. i + 1`` and writes output row ``i - 1``, so ``out`` may be ``cin`` for rows in order.
+    ``mode`` 0: a stage, ``out = cin + h L / V``; 1: the last SSPRK(s,2) stage, ``out = a out +
+    (1 - a) (cin + h L / V)`` (``out`` holding the start state); 2: forward Euler in place.
+    Modes 1, 2 return ``(max |new - old|, min new, max new)`` over the row's material cells.
+    Only rows ``klo <= i - 1 < khi`` are updated (others keep their values, in no reduction).
+    Face data are ``(1 - wt) F0 + wt F1`` (``F0`` when ``wt = 0``), interpolated row by row into
+    ``frow`` ``(4, nx + 1)``; ``Kx``/``Ky`` hold one row (for every row of faces; applied on
+    open faces only) or one per row of faces. ``sy``, ``dqx``, ``fy`` (2 rows each) carry a
+    stage's rows to the next row step; ``sx``, ``fb`` (nx + 1) are scratch (``sx`` zero for
+    ``order = 1``). ``Wx0``, ``Wx1``: x-face percolation, ``(0, 0)`` for none. A cell's fluxes
+    are summed left, right, bottom, top with the arithmetic of :func:`fv_rhs` and
+    :func:`fv_step`: the same result to the last bit. Inner loops run over whole rows from a
+    constant start (no wrap-around checks) and select instead of branching, so they vectorise.
     """
     ny, nx = act.shape
     kxi = 1 if Kx.shape[0] > 1 else 0
     kyi = 1 if Ky.shape[0] > 1 else 0
-    rate = 0.0
-    cmin = np.inf
-    cmax = -np.inf
+    rate, cmin, cmax = 0.0, np.inf, -np.inf
     fxr, fyr, wyr, wxr = frow[0], frow[1], frow[2], frow[3]
     hasx = Wx0.shape[0] == ny
     r = i & 1
@@ -287,15 +299,12 @@ def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0,
                 cu = cin[(i + 1) & mi]
                 ad = act[i - 1]
                 au = act[i + 1]
-                for j in range(nx):
-                    s = _limit(ci[j] - cd[j], cu[j] - ci[j], lim)
-                    syr[j] = s if (ad[j] & au[j] & ai[j]) != 0 else 0.0
+                _slopes(syr, cd, ci, cu, ad, ai, au, lim)
             else:
                 for j in range(nx):
                     syr[j] = 0.0
-            for j in range(1, nx - 1):
-                s = _limit(ci[j] - ci[j - 1], ci[j + 1] - ci[j], lim)
-                sx[j] = s if (ai[j - 1] & ai[j + 1] & ai[j]) != 0 else 0.0
+            _slopes(sx[1:nx - 1], ci[:nx - 2], ci[1:nx - 1], ci[2:], ai[:nx - 2], ai[1:nx - 1],
+                    ai[2:], lim)
             for j in (0, nx - 1):
                 jm = j - 1 if j > 0 else nx - 1
                 jp = j + 1 if j < nx - 1 else 0
@@ -412,9 +421,7 @@ def fv_step_fused(c, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0, Wx1,
     """
     ny, nx = c.shape
     if stages == 1:
-        rate = 0.0
-        lo = np.inf
-        hi = -np.inf
+        rate, lo, hi = 0.0, np.inf, -np.inf
         for i in range(ny + 1):
             d, a0, a1 = _fv_row(i, c, -1, c, -1, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1,
                                 Wx0, Wx1, wt, Kx, Ky, invv, periodic, order, lim, dt, 2, 0.0,
@@ -439,12 +446,8 @@ def _sweep(c0, c, r0, r1, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0,
     (S - 1 - s)`` (the MUSCL stencil reaches two rows): it steps those and one more below (the
     slopes of the first face). Returns ``(max |c_new - c_old|, min, max c_new)`` there."""
     ny, nx = c.shape
-    h = dt / (stages - 1)
-    m = RING - 1
-    a = 1.0 / stages
-    rate = 0.0
-    lo = np.inf
-    hi = -np.inf
+    h, m, a = dt / (stages - 1), RING - 1, 1.0 / stages
+    rate, lo, hi = 0.0, np.inf, -np.inf
     top = stages - 1
     it0 = max(r0 - 2 * top - 1, 0)
     it1 = min(r1 + 2 * top, ny) + 2 * top
@@ -487,9 +490,7 @@ def fv_step_tiled(c, c0, bounds, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy
                          Fy1, Wy0, Wy1, Wx0, Wx1, wt, Kx, Ky, invv, periodic, order, lim, dt,
                          stages, sx[t], sy[t], fb[t], dqx[t], fy[t], frow[t])
         res[t, 0], res[t, 1], res[t, 2] = d, l, u
-    rate = 0.0
-    lo = np.inf
-    hi = -np.inf
+    rate, lo, hi = 0.0, np.inf, -np.inf
     for t in range(tiles):
         if res[t, 0] > rate or res[t, 0] != res[t, 0]:
             rate = res[t, 0]
