@@ -6,6 +6,7 @@ import xarray as xr
 
 from granseg import io
 from granseg.errors import ContractError
+from granseg.flows import analytic
 
 
 def _dataset(nx=5, ny=4, **kw):
@@ -93,3 +94,55 @@ def test_atomic_write_leaves_target_untouched_on_failure(tmp_path):
         raise RuntimeError("boom")
     assert target.read_text() == "old"
     assert list(tmp_path.iterdir()) == [target]
+
+
+def test_reader_decodes_as_xarray_does(tmp_path):
+    """load_flow reads with netCDF4 itself: fill values (also in integer and packed variables),
+    scale_factor and add_offset and a (x, y) dimension order decode to what xarray gives."""
+    ds = analytic.lens_drum(radius=0.075, delta0=0.0148, omega=0.75, nx=20, ny=16)
+    vx = ds["velocity_x"].values.copy()
+    vx[0, 0] = np.nan
+    ds["velocity_x"] = ds["velocity_x"].copy(data=vx).transpose("x", "y")
+    path = tmp_path / "packed.nc"
+    enc = {"velocity_x": {"dtype": "int32", "scale_factor": 1e-6, "add_offset": 0.5,
+                          "_FillValue": -99}, "material_fraction": {"_FillValue": -1.0}}
+    ds.to_netcdf(path, encoding=enc)
+    f = io.load_flow(path)
+    with xr.open_dataset(path, decode_times=False) as ref:
+        want = {k: np.asarray(ref[k].transpose("y", "x").values, float)
+                for k in ("velocity_x", "velocity_y", "material_fraction")}
+    got = {"velocity_x": f.velocity_x[0], "velocity_y": f.velocity_y[0],
+           "material_fraction": f.material_fraction[0]}
+    phi = np.nan_to_num(want["material_fraction"], nan=0.0)
+    np.testing.assert_array_equal(got["material_fraction"], phi)
+    for k in ("velocity_x", "velocity_y"):
+        w = np.where(np.isfinite(want[k]), want[k], 0.0)
+        np.testing.assert_array_equal(got[k], w)
+    assert np.isnan(want["velocity_x"][0, 0]) and f.velocity_x[0, 0, 0] == 0.0
+
+
+def test_run_writes_the_solved_dataset(tmp_path):
+    """ads.run writes with netCDF4 itself the file write_netcdf writes of ads.solve's dataset:
+    the same variables, values, attributes and encoding (wall time and revision aside)."""
+    import netCDF4
+
+    from granseg import ads
+
+    flow = io.write_netcdf(analytic.lens_drum(radius=0.075, delta0=0.0148, omega=0.75, nx=24,
+                                              ny=24), tmp_path / "flow.nc")
+    kw = {"diffusivity": 16.1e-6, "percolation_length": 0.29e-3, "initial_fines": 0.5,
+          "t_end": 0.05, "output_every": 0.025}
+    a = ads.run(flow, tmp_path / "run.nc", **kw)
+    b = io.write_netcdf(ads.solve(flow, **kw), tmp_path / "solve.nc")
+    with netCDF4.Dataset(a) as x, netCDF4.Dataset(b) as y:
+        assert list(x.dimensions) == list(y.dimensions) and list(x.variables) == list(y.variables)
+        for n in x.variables:
+            vx, vy = x[n], y[n]
+            assert vx.dtype == vy.dtype and vx.dimensions == vy.dimensions
+            assert vx.chunking() == vy.chunking() and vx.filters() == vy.filters()
+            assert vx.ncattrs() == vy.ncattrs()
+            np.testing.assert_array_equal(vx[:], vy[:])
+        ax, ay = ({k: d.getncattr(k) for k in d.ncattrs()} for d in (x, y))
+        assert list(ax) == list(ay)
+        for k in set(ax) - {"wall_time_s"}:
+            assert type(ax[k]) is type(ay[k]) and np.array_equal(ax[k], ay[k]), k

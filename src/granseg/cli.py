@@ -100,19 +100,18 @@ def _ads_run(args) -> int:
         material_threshold=args.material_threshold, steady_solver=args.steady_solver,
     )
     if not args.quiet:
-        from .io import open_dataset
+        from .io import read_attrs
 
-        with open_dataset(path) as ds:
-            a = ds.attrs
-            print(
-                f"ads: wrote {path}: scheme {a['scheme']}, {a['steps']} steps of dt = "
-                f"{a['dt_s']:.4g} s (limit {a['dt_limit_s']:.4g} s), t = {a['t_reached_s']:.6g} s"
-                f", steady: {a['steady_time_s']}; flow divergence before projection "
-                f"{a['flow_divergence_before_projection_rel_l1']:.3g} (relative L1), "
-                f"{a['flow_divergence_before_projection_max_per_s']:.3g} 1/s (max); "
-                f"wall {a['wall_time_s']} s",
-                file=sys.stderr,
-            )
+        a = read_attrs(path)
+        print(
+            f"ads: wrote {path}: scheme {a['scheme']}, {a['steps']} steps of dt = "
+            f"{a['dt_s']:.4g} s (limit {a['dt_limit_s']:.4g} s), t = {a['t_reached_s']:.6g} s"
+            f", steady: {a['steady_time_s']}; flow divergence before projection "
+            f"{a['flow_divergence_before_projection_rel_l1']:.3g} (relative L1), "
+            f"{a['flow_divergence_before_projection_max_per_s']:.3g} 1/s (max); "
+            f"wall {a['wall_time_s']} s",
+            file=sys.stderr,
+        )
     return 0
 
 

@@ -23,12 +23,15 @@ import tempfile
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import xarray as xr
 
 from . import metadata
 from .errors import ContractError
+
+if TYPE_CHECKING:  # imported where used: a run that only reads and writes arrays needs no xarray
+    import xarray as xr
 
 GEOMETRIES = ("planar", "axisymmetric")
 _LENGTH_UNITS = {"m", "meter", "meters", "metre", "metres"}
@@ -75,6 +78,38 @@ def write_netcdf(ds: xr.Dataset, path: str | Path, *, compress: bool = False) ->
     with atomic_path(path) as tmp:
         ds.to_netcdf(tmp, format="NETCDF4", engine="netcdf4", encoding=encoding)
     return Path(path)
+
+
+def write_variables(variables: dict, attrs: dict, path: str | Path) -> Path:
+    """Write ``variables`` (``name: (dims, values, attrs)``, coordinates being the variables
+    named after their one dimension) and global ``attrs`` to NetCDF-4 atomically with netCDF4
+    itself, as :func:`write_netcdf` writes :func:`dataset` of them: float data variables with
+    ``_FillValue`` NaN, coordinates without one, contiguous and uncompressed."""
+    import netCDF4
+
+    with atomic_path(path) as tmp, netCDF4.Dataset(tmp, "w", format="NETCDF4") as nc:
+        for dims, values, _ in variables.values():
+            for d, n in zip(dims, np.shape(values), strict=True):
+                if d not in nc.dimensions:
+                    nc.createDimension(d, n)
+        for name, (dims, values, vattrs) in variables.items():
+            values = np.asarray(values)
+            float_data = tuple(dims) != (name,) and np.issubdtype(values.dtype, np.floating)
+            v = nc.createVariable(name, values.dtype, dims, contiguous=True,
+                                  fill_value=np.nan if float_data else None)
+            v.setncatts(vattrs)
+            v[:] = values
+        nc.setncatts(attrs)
+    return Path(path)
+
+
+def dataset(variables: dict, attrs: dict) -> xr.Dataset:
+    """The xarray dataset of ``variables`` and ``attrs`` (as :func:`write_variables` takes)."""
+    import xarray as xr
+
+    coords = {k: v for k, v in variables.items() if tuple(v[0]) == (k,)}
+    data = {k: v for k, v in variables.items() if k not in coords}
+    return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
 def write_text(text: str, path: str | Path) -> Path:
@@ -236,7 +271,7 @@ def flow_dataset(
     gattrs.update(geometry=geometry, gravity="-y")
     if periodic_x:
         gattrs["periodic"] = "x"
-    return xr.Dataset(data_vars, coords=coords, attrs=gattrs)
+    return dataset({**data_vars, **coords}, gattrs)
 
 
 def _check_units(name: str, var, allowed: set[str]) -> None:
@@ -275,6 +310,8 @@ def open_dataset(path: str | Path) -> xr.Dataset:
     Times are not decoded to dates: the CF units ``seconds since <placeholder>`` stand for model
     time since the start of the run, and every reader here works in seconds.
     """
+    import xarray as xr
+
     path = Path(path)
     if not path.is_file():
         raise ContractError(f"file not found: {path}")
@@ -284,14 +321,69 @@ def open_dataset(path: str | Path) -> xr.Dataset:
         raise ContractError(f"cannot read {path} as NetCDF: {exc}") from None
 
 
-def _field(ds: xr.Dataset, name: str, has_time: bool, nt: int, path) -> np.ndarray:
+def read_attrs(path: str | Path) -> dict:
+    """The global attributes of NetCDF file ``path`` (netCDF4 itself, no xarray)."""
+    with _open_nc(Path(path)) as nc:
+        return dict(nc.attrs)
+
+
+class _NcVar:
+    """A NetCDF variable as xarray decodes it (``_FillValue`` and ``missing_value`` to NaN, then
+    ``scale_factor`` and ``add_offset``), as float: what :func:`load_flow` reads."""
+
+    def __init__(self, var):
+        self._var, self.dims = var, tuple(var.dimensions)
+        self.attrs = {k: var.getncattr(k) for k in var.ncattrs()}
+
+    def values(self, order=None) -> np.ndarray:
+        a = np.array(self._var[:], dtype=float)
+        for key in ("_FillValue", "missing_value"):
+            if key in self.attrs:
+                a[np.isin(a, np.asarray(self.attrs[key], float))] = np.nan
+        if "scale_factor" in self.attrs:
+            a = a * self.attrs["scale_factor"]
+        if "add_offset" in self.attrs:
+            a = a + self.attrs["add_offset"]
+        return a if order is None else np.transpose(a, [self.dims.index(d) for d in order])
+
+
+@contextlib.contextmanager
+def _open_nc(path: Path):
+    """The variables, dimensions and global attributes of NetCDF file ``path`` read with
+    netCDF4 itself (:class:`_NcVar`), for the reader every ADS run uses, without xarray."""
+    import netCDF4
+
+    if not path.is_file():
+        raise ContractError(f"file not found: {path}")
+    try:
+        nc = netCDF4.Dataset(path)
+    except Exception as exc:  # OSError/ValueError of several kinds
+        raise ContractError(f"cannot read {path} as NetCDF: {exc}") from None
+    with nc:
+        nc.set_auto_maskandscale(False)
+        yield _NcFile(nc)
+
+
+class _NcFile:
+    """Variables (:class:`_NcVar`), dimension sizes and global attributes of an open file."""
+
+    def __init__(self, nc):
+        self.variables = {k: _NcVar(v) for k, v in nc.variables.items()}
+        self.dims = {k: len(d) for k, d in nc.dimensions.items()}
+        self.attrs = {k: nc.getncattr(k) for k in nc.ncattrs()}
+
+    def __getitem__(self, name: str) -> _NcVar:
+        return self.variables[name]
+
+
+def _field(ds: _NcFile, name: str, has_time: bool, nt: int, path) -> np.ndarray:
     if name not in ds.variables:
         raise ContractError(f"{path}: missing variable {name!r}")
     var = ds[name]
     want = ("time", "y", "x") if has_time and "time" in var.dims else ("y", "x")
     if set(var.dims) != set(want):
         raise ContractError(f"{path}: variable {name!r} has dims {var.dims}, expected {want}")
-    arr = np.asarray(var.transpose(*want).values, dtype=float)
+    arr = var.values(want)
     if arr.ndim == 2:
         arr = np.broadcast_to(arr, (nt,) + arr.shape).copy()
     return arr
@@ -300,13 +392,13 @@ def _field(ds: xr.Dataset, name: str, has_time: bool, nt: int, path) -> np.ndarr
 def load_flow(path: str | Path) -> FlowField:
     """Read and validate a flow-field file; raise :class:`ContractError` with one line if bad."""
     path = Path(path)
-    with open_dataset(path) as ds:
+    with _open_nc(path) as ds:
         for c in ("x", "y"):
             if c not in ds.variables:
                 raise ContractError(f"{path}: missing coordinate {c!r}")
             _check_units(c, ds[c], _LENGTH_UNITS)
-        x = np.asarray(ds["x"].values, float)
-        y = np.asarray(ds["y"].values, float)
+        x = ds["x"].values()
+        y = ds["y"].values()
         dx = check_coordinate("x", x)
         check_coordinate("y", y)
         geometry = str(ds.attrs.get("geometry", "")).strip().lower()
@@ -339,7 +431,7 @@ def load_flow(path: str | Path) -> FlowField:
                     f"{path}: time has units {units!r}; expected 's', 'seconds since 0' or "
                     f"{metadata.TIME_UNITS!r}"
                 )
-            time = np.asarray(tvar.values, float)
+            time = tvar.values()
             if time.size > 1:
                 if not np.all(np.isfinite(time)) or np.any(np.diff(time) <= 0):
                     raise ContractError(f"{path}: time is not finite and strictly increasing")
@@ -357,7 +449,7 @@ def load_flow(path: str | Path) -> FlowField:
             o = ds["outlet"]
             if set(o.dims) != {"y", "x"}:
                 raise ContractError(f"{path}: outlet has dims {o.dims}, expected ('y', 'x')")
-            ov = np.asarray(o.transpose("y", "x").values, float)
+            ov = o.values(("y", "x"))
             if not np.all(np.isin(np.nan_to_num(ov, nan=0.0), (0.0, 1.0))):
                 raise ContractError(f"{path}: outlet must hold only 0 and 1")
             outlet = np.nan_to_num(ov, nan=0.0) > 0.5

@@ -1,7 +1,8 @@
 """Advection-diffusion-segregation (ADS) solver for the fines concentration.
 
 Public API: :data:`SCHEMES` (name -> scheme), :data:`DEFAULT_SCHEME`, :func:`solve` (flow field
--> concentration dataset), :func:`run` (file -> file, atomic) and the verification suite
+-> concentration dataset), :func:`run` (file -> file, atomic; read and written with netCDF4
+itself, so a run from the command line never imports xarray) and the verification suite
 :mod:`granseg.ads.verification`.
 
 Modules, each importing only those listed before it:

@@ -204,7 +204,7 @@ def fv_step_variable(q, m, act, Fx0, Fy0, Fx1, Fy1, sink0, sink1, Kx, Ky, Wy0, W
     ``dm = -div F - sink``; exchange fluxes (diffusion, percolation) are scaled by the smaller
     fill ``m / V`` of the two cells via ``Kx, Ky, Wy`` (and ``Wx``, ``(0, 0)`` for none) from
     the caller. A cell with ``m <= mfloor`` (emptied) keeps the concentration it last had in
-    ``c``, so the last of its material leaves with its own concentration. The concentrations that set the face fluxes are
+    ``c``, so the last of its material leaves with its own concentration. The face fluxes use
     ``q / m`` clipped to [0, 1]: the update stays conservative (flux form, whatever the face
     values), and a nearly empty cell cannot export an unbounded ``q / m``; the caller restores
     ``0 <= q <= m`` afterwards (:func:`granseg.ads.cut_cell.redistribute`). Returns the

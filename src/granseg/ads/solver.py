@@ -20,9 +20,9 @@ import math
 import tempfile
 import time as _time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import xarray as xr
 
 from .. import io, metadata
 from ..errors import ParameterError, StabilityError
@@ -31,6 +31,9 @@ from . import schemes as _schemes
 from .grid import DIRECTION_DEFINITIONS, DIRECTIONS, SHEAR_DEFINITIONS, Grid
 from .problem import build_problem, crop, diffusivity_field, material_box
 from .stepping import march
+
+if TYPE_CHECKING:  # a run from a file to a file (run, the CLI) does not import xarray
+    import xarray as xr
 
 #: Automatic time step as a fraction of the scheme's stability limit.
 SAFETY = 0.9
@@ -55,6 +58,10 @@ def as_flow(flow) -> io.FlowField:
     """A validated :class:`~granseg.io.FlowField` from a FlowField, a path or a dataset."""
     if isinstance(flow, io.FlowField):
         return flow
+    if isinstance(flow, (str, Path)):
+        return io.load_flow(flow)
+    import xarray as xr
+
     if isinstance(flow, xr.Dataset):
         with tempfile.TemporaryDirectory() as d:
             p = Path(d) / "flow.nc"
@@ -62,8 +69,6 @@ def as_flow(flow) -> io.FlowField:
             f = io.load_flow(p)
         f.path, f.checksum = None, None
         return f
-    if isinstance(flow, (str, Path)):
-        return io.load_flow(flow)
     raise ParameterError(
         f"flow must be a FlowField, a dataset or a path, got {type(flow).__name__}"
     )
@@ -199,13 +204,19 @@ class _Progress:
                      "rate": rate})
 
 
-def solve(
+def solve(flow, **kwargs) -> xr.Dataset:
+    """:func:`solve_variables` as an xarray dataset (the concentration dataset)."""
+    return io.dataset(*solve_variables(flow, **kwargs))
+
+
+def solve_variables(
     flow, *, diffusivity, percolation_length, initial_fines, t_end, output_every=None,
     output_times=None, scheme=_schemes.DEFAULT_SCHEME, dt=None, shear="dvx_dy", steady_tol=None,
     progress=None, material_threshold=MATERIAL_THRESHOLD, steady_solver="explicit",
     direction="gravity",
-) -> xr.Dataset:
-    """Transport the fines concentration through ``flow`` and return the concentration dataset.
+) -> tuple[dict, dict]:
+    """Transport the fines concentration through ``flow``; return the concentration dataset's
+    variables (``name: (dims, values, attrs)``) and global attributes (:func:`io.dataset`).
 
     Parameters
     ----------
@@ -403,15 +414,12 @@ def solve(
         steady_final_rate_per_s=implicit.get("rate", "none"), **diag,
         **getattr(stepper, "clip_attrs", dict)(),
     )
-    ds = xr.Dataset(
-        {"concentration_small": (("time", "y", "x"), conc, metadata.attrs("concentration_small"))},
-        coords={
-            "time": ("time", np.asarray(ftimes), metadata.attrs("time")),
-            "y": ("y", full.y, metadata.attrs("y")),
-            "x": ("x", full.x, metadata.attrs("x")),
-        },
-        attrs=attrs,
-    )
+    variables = {
+        "concentration_small": (("time", "y", "x"), conc, metadata.attrs("concentration_small")),
+        "time": (("time",), np.asarray(ftimes), metadata.attrs("time")),
+        "y": (("y",), full.y, metadata.attrs("y")),
+        "x": (("x",), full.x, metadata.attrs("x")),
+    }
     if problem.outlet is not None:
         total = float(np.sum(problem.m0)) if variable else float(np.sum(m))
         om, oq = np.asarray(out_m or [0.0] * len(frames)), np.asarray(out_q or [0.0] * len(frames))
@@ -422,17 +430,17 @@ def solve(
             # a single snapshot fixes the material volume of every cell: nothing can leave, so
             # the discharge is undefined (NaN), not zero; a transient field is needed for it
             om, fines = np.full(len(frames), np.nan), np.full(len(frames), np.nan)
-            ds.attrs["discharge"] = ("not computed: a steady (single-snapshot) field holds a "
+            attrs["discharge"] = ("not computed: a steady (single-snapshot) field holds a "
                                      "fixed material volume; discharge needs a transient field")
         else:
-            ds.attrs["discharge"] = "computed from the transient material volume"
-            ds.attrs["redistributed_fines_rel"] = (
+            attrs["discharge"] = "computed from the transient material volume"
+            attrs["redistributed_fines_rel"] = (
                 stepper.redistributed / q_init if q_init > 0 else 0.0)
-        ds["discharged_mass_fraction"] = ("time", om / total,
-                                          metadata.attrs("discharged_mass_fraction"))
-        ds["discharged_fines_fraction"] = ("time", fines,
-                                           metadata.attrs("discharged_fines_fraction"))
-    return ds
+        variables["discharged_mass_fraction"] = (("time",), om / total,
+                                                 metadata.attrs("discharged_mass_fraction"))
+        variables["discharged_fines_fraction"] = (("time",), fines,
+                                                  metadata.attrs("discharged_fines_fraction"))
+    return variables, attrs
 
 
 
@@ -441,5 +449,4 @@ def run(flow_path, output_path, **kwargs) -> Path:
 
     The output records the flow file's path and SHA-256. Nothing is written if the run fails.
     """
-    ds = solve(flow_path, **kwargs)
-    return io.write_netcdf(ds, output_path)
+    return io.write_variables(*solve_variables(flow_path, **kwargs), output_path)

@@ -22,11 +22,15 @@ by sampling each cell on a ``sub x sub`` lattice of points.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import xarray as xr
 
 from ..errors import ParameterError
 from ..io import flow_dataset
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 
 def _positive(name: str, value: float) -> float:
