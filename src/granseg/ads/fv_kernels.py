@@ -12,7 +12,7 @@ with ``c_face`` the upwind value (first order) or it plus half a limited slope (
 x-face percolation (signed ``Wx``, ``shear_normal`` direction only; an empty ``(0, 0)`` array
 means none) moves fines from the donor (left if ``Wx > 0``) to the receiver with the same face
 values. Steady-field steps run in :func:`fv_step_fused` (all stages in one wavefront sweep over
-the rows, :func:`_fv_row`; in row tiles on threads, :func:`fv_step_tiled`); :func:`fv_rhs` and
+the rows, :func:`_fv_rows`; in row tiles on threads, :func:`fv_step_tiled`); :func:`fv_rhs` and
 :func:`fv_step` are the plain reference they agree with bit for bit (tested), and
 :func:`fv_rhs` serves the moving-material step :func:`fv_step_variable` (its loops are in
 :mod:`granseg.ads.moving_kernels`) and the implicit steady solver.
@@ -54,22 +54,30 @@ def _limit(a, b, lim):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _slopes(out, lo, mid, hi, mlo, mmid, mhi, lim):
-    """``out[j]``: the limited slope of ``mid[j]`` between ``lo[j]`` and ``hi[j]`` where the
-    three cells are material (masks ``mlo``, ``mmid``, ``mhi``), else 0. One loop per limiter:
+def _slopes(out, ro, oo, c, rl, rm, rh, jl, jm, jh, act, al, am, ah, n, lim):
+    """``out[ro, oo + j]`` for ``j < n``: the limited slope of ``c[rm, jm + j]`` between
+    ``c[rl, jl + j]`` and ``c[rh, jh + j]`` where the three cells are material (``act`` rows
+    ``al``, ``am``, ``ah``), else 0. Indexes the 2-D arrays directly: a row view costs two
+    atomic reference counts, more than the arithmetic of a short row. One loop per limiter:
     each vectorises without the others' arithmetic (10 % of the fused step, measured)."""
     if lim == 0:
-        for j in range(out.shape[0]):
-            s = _vanleer(mid[j] - lo[j], hi[j] - mid[j])
-            out[j] = s if (mlo[j] & mhi[j] & mmid[j]) != 0 else 0.0
+        for j in range(n):
+            mid = c[rm, jm + j]
+            s = _vanleer(mid - c[rl, jl + j], c[rh, jh + j] - mid)
+            ok = (act[al, jl + j] & act[ah, jh + j] & act[am, jm + j]) != 0
+            out[ro, oo + j] = s if ok else 0.0
     elif lim == 1:
-        for j in range(out.shape[0]):
-            s = _minmod(mid[j] - lo[j], hi[j] - mid[j])
-            out[j] = s if (mlo[j] & mhi[j] & mmid[j]) != 0 else 0.0
+        for j in range(n):
+            mid = c[rm, jm + j]
+            s = _minmod(mid - c[rl, jl + j], c[rh, jh + j] - mid)
+            ok = (act[al, jl + j] & act[ah, jh + j] & act[am, jm + j]) != 0
+            out[ro, oo + j] = s if ok else 0.0
     else:
-        for j in range(out.shape[0]):
-            s = _mc(mid[j] - lo[j], hi[j] - mid[j])
-            out[j] = s if (mlo[j] & mhi[j] & mmid[j]) != 0 else 0.0
+        for j in range(n):
+            mid = c[rm, jm + j]
+            s = _mc(mid - c[rl, jl + j], c[rh, jh + j] - mid)
+            ok = (act[al, jl + j] & act[ah, jh + j] & act[am, jm + j]) != 0
+            out[ro, oo + j] = s if ok else 0.0
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -248,22 +256,24 @@ def _xflux(cl, cr, sl, sr, F, K):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _row_at(a0, a1, wt, out, n):
-    """Row data at the weight ``wt`` between two samples: ``a0`` itself when ``wt = 0``, else
-    ``(1 - wt) a0 + wt a1`` on the first ``n`` entries, written into ``out``."""
+def _row_at(a0, a1, i, wt, out, o, n):
+    """Where row ``i`` of the data at the weight ``wt`` between two samples is: ``(a0, i)``
+    when ``wt = 0``, else ``(out, o)`` with ``(1 - wt) a0[i] + wt a1[i]`` written into the first
+    ``n`` entries of ``out[o]``."""
     if wt == 0.0:
-        return a0
+        return a0, i
     for j in range(n):
-        out[j] = (1.0 - wt) * a0[j] + wt * a1[j]
-    return out
+        out[o, j] = (1.0 - wt) * a0[i, j] + wt * a1[i, j]
+    return out, o
 
 
 @njit(cache=True, error_model="numpy")
-def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0, Wx1, wt, Kx,
+def _fv_rows(i0, i1, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0, Wx1, wt, Kx,
             Ky, invv, periodic, order, lim, h, mode, a, sx, sy, fb, dqx, fy, frow, klo, khi):
-    """Row step ``i`` (0 <= i <= ny) of one forward-Euler stage ``cin + h L(cin) / V`` on the
-    material cells: the limited slopes of row ``i``, the fluxes of its x-faces and of y-face
-    ``i`` (each once, from the same face values), then the update of row ``i - 1``.
+    """Row steps ``i0 <= i < i1`` (0 <= i <= ny), in order, of one forward-Euler stage ``cin +
+    h L(cin) / V`` on the material cells. Step ``i``: the limited slopes of row ``i``, the
+    fluxes of its x-faces and of y-face ``i`` (each once, from the same face values), then the
+    update of row ``i - 1``. Returns the reductions over all the steps.
 
     Row ``k`` of the input is ``cin[k & mi]``, of the output ``out[k & mo]`` (``mi``, ``mo``: -1
     for whole arrays, ``2^n - 1`` for rings of ``2^n`` rows); step ``i`` reads input rows ``i -
@@ -279,132 +289,123 @@ def _fv_row(i, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0,
     ``order = 1``). ``Wx0``, ``Wx1``: x-face percolation, ``(0, 0)`` for none. A cell's fluxes
     are summed left, right, bottom, top with the arithmetic of :func:`fv_rhs` and
     :func:`fv_step`: the same result to the last bit. Inner loops run over whole rows from a
-    constant start (no wrap-around checks) and select instead of branching, so they vectorise.
+    constant start (no wrap-around checks) and select instead of branching, so they vectorise;
+    they index the 2-D arrays, as a row view costs two atomic reference counts.
     """
     ny, nx = act.shape
     kxi = 1 if Kx.shape[0] > 1 else 0
     kyi = 1 if Ky.shape[0] > 1 else 0
     rate, cmin, cmax = 0.0, np.inf, -np.inf
-    fxr, fyr, wyr, wxr = frow[0], frow[1], frow[2], frow[3]
     hasx = Wx0.shape[0] == ny
-    r = i & 1
-    if i < ny:
-        ci = cin[i & mi]
-        ai = act[i]
-        if order == 2:
-            # y-slopes of row i, shared by the bottom and the top face of each cell
-            syr = sy[r]
-            if 1 <= i < ny - 1:
-                cd = cin[(i - 1) & mi]
-                cu = cin[(i + 1) & mi]
-                ad = act[i - 1]
-                au = act[i + 1]
-                _slopes(syr, cd, ci, cu, ad, ai, au, lim)
+    sx2 = sx.reshape((1, sx.shape[0]))
+    for i in range(i0, i1):
+        r = i & 1
+        ii = i & mi
+        if i < ny:
+            if order == 2:
+                # y-slopes of row i, shared by the bottom and the top face of each cell
+                if 1 <= i < ny - 1:
+                    _slopes(sy, r, 0, cin, (i - 1) & mi, ii, (i + 1) & mi, 0, 0, 0, act, i - 1,
+                            i, i + 1, nx, lim)
+                else:
+                    for j in range(nx):
+                        sy[r, j] = 0.0
+                _slopes(sx2, 0, 1, cin, ii, ii, ii, 0, 1, 2, act, i, i, i, nx - 2, lim)
+                for j in (0, nx - 1):
+                    jm = j - 1 if j > 0 else nx - 1
+                    jp = j + 1 if j < nx - 1 else 0
+                    inner = periodic or (0 < j < nx - 1)
+                    if inner and act[i, j] != 0 and act[i, jm] != 0 and act[i, jp] != 0:
+                        sx[j] = _limit(cin[ii, j] - cin[ii, jm], cin[ii, jp] - cin[ii, j], lim)
+                    else:
+                        sx[j] = 0.0
+            fxa, fxr = _row_at(Fx0, Fx1, i, wt, frow, 0, nx + 1)
+            kr = i * kxi
+            # x-face j lies between cells j - 1 and j
+            for j in range(1, nx):
+                f = _xflux(cin[ii, j - 1], cin[ii, j], sx[j - 1], sx[j], fxa[fxr, j], Kx[kr, j])
+                fb[j] = f if ox[i, j] != 0 else 0.0
+            f = 0.0
+            if periodic and ox[i, 0] != 0:
+                f = _xflux(cin[ii, nx - 1], cin[ii, 0], sx[nx - 1], sx[0], fxa[fxr, 0],
+                           Kx[kr, 0])
+            fb[0] = f
+            fb[nx] = f
+            if hasx:
+                wxa, wxr = _row_at(Wx0, Wx1, i, wt, frow, 3, nx + 1)
+                for j in range(nx + 1):
+                    W = wxa[wxr, j]
+                    if (W == 0.0 or ox[i, j] == 0 or (j == nx and periodic)
+                            or (j == 0 and not periodic)):
+                        continue
+                    jl = j - 1 if j > 0 else nx - 1
+                    jr = j if j < nx else 0
+                    clf = cin[ii, jl] + 0.5 * sx[jl] if order == 2 else cin[ii, jl]
+                    crf = cin[ii, jr] - 0.5 * sx[jr] if order == 2 else cin[ii, jr]
+                    fb[j] = fb[j] + _xperc(clf, crf, W)
+                fb[nx] = fb[0] if periodic else fb[nx]
+            for j in range(nx):
+                dqx[r, j] = fb[j] - fb[j + 1]
+        if 1 <= i < ny:
+            # y-face i lies between rows i - 1 (below) and i (above)
+            fya, fyr = _row_at(Fy0, Fy1, i, wt, frow, 1, nx)
+            wya, wyr = _row_at(Wy0, Wy1, i, wt, frow, 2, nx)
+            kr = i * kyi
+            ib = (i - 1) & mi
+            for j in range(nx):
+                F = fya[fyr, j]
+                W = wya[wyr, j]
+                cb = cin[ib, j]
+                ca = cin[ii, j]
+                cbf = cb + 0.5 * sy[1 - r, j] if order == 2 else cb
+                caf = ca - 0.5 * sy[r, j] if order == 2 else ca
+                cf = cbf if F > 0.0 else caf
+                perc = W * caf * (1.0 - cbf) if W > 0.0 else 0.0
+                f = F * cf - Ky[kr, j] * (ca - cb) - perc
+                fy[r, j] = f if oy[i, j] != 0 else 0.0
+        if klo + 1 <= i <= khi:
+            # row k = i - 1 has all its fluxes: update it
+            k = i - 1
+            kk = k & mi
+            ko = k & mo
+            bot = k >= 1
+            top = k + 1 < ny
+            if mode == 0:
+                for j in range(nx):
+                    d = dqx[1 - r, j]
+                    if bot:
+                        d = d + fy[1 - r, j]
+                    if top:
+                        d = d - fy[r, j]
+                    new = cin[kk, j] + h * d * invv[j]
+                    out[ko, j] = new if act[k, j] != 0 else out[ko, j]
             else:
                 for j in range(nx):
-                    syr[j] = 0.0
-            _slopes(sx[1:nx - 1], ci[:nx - 2], ci[1:nx - 1], ci[2:], ai[:nx - 2], ai[1:nx - 1],
-                    ai[2:], lim)
-            for j in (0, nx - 1):
-                jm = j - 1 if j > 0 else nx - 1
-                jp = j + 1 if j < nx - 1 else 0
-                inner = periodic or (0 < j < nx - 1)
-                if inner and ai[j] != 0 and ai[jm] != 0 and ai[jp] != 0:
-                    sx[j] = _limit(ci[j] - ci[jm], ci[jp] - ci[j], lim)
-                else:
-                    sx[j] = 0.0
-        fxi = _row_at(Fx0[i], Fx1[i], wt, fxr, nx + 1)
-        kx = Kx[i * kxi]
-        oxi = ox[i]
-        # x-face j lies between cells j - 1 and j
-        for j in range(1, nx):
-            f = _xflux(ci[j - 1], ci[j], sx[j - 1], sx[j], fxi[j], kx[j])
-            fb[j] = f if oxi[j] != 0 else 0.0
-        f = 0.0
-        if periodic and oxi[0] != 0:
-            f = _xflux(ci[nx - 1], ci[0], sx[nx - 1], sx[0], fxi[0], kx[0])
-        fb[0] = f
-        fb[nx] = f
-        if hasx:
-            wxi = _row_at(Wx0[i], Wx1[i], wt, wxr, nx + 1)
-            for j in range(nx + 1):
-                W = wxi[j]
-                if W == 0.0 or oxi[j] == 0 or (j == nx and periodic) or (j == 0 and not periodic):
-                    continue
-                jl = j - 1 if j > 0 else nx - 1
-                jr = j if j < nx else 0
-                clf = ci[jl] + 0.5 * sx[jl] if order == 2 else ci[jl]
-                crf = ci[jr] - 0.5 * sx[jr] if order == 2 else ci[jr]
-                fb[j] = fb[j] + _xperc(clf, crf, W)
-            fb[nx] = fb[0] if periodic else fb[nx]
-        dq = dqx[r]
-        for j in range(nx):
-            dq[j] = fb[j] - fb[j + 1]
-    fyi = fy[r]
-    if 1 <= i < ny:
-        # y-face i lies between rows i - 1 (below) and i (above)
-        Fi = _row_at(Fy0[i], Fy1[i], wt, fyr, nx)
-        Wi = _row_at(Wy0[i], Wy1[i], wt, wyr, nx)
-        ky = Ky[i * kyi]
-        oyi = oy[i]
-        cbr = cin[(i - 1) & mi]
-        car = ci
-        sb = sy[1 - r]
-        sa = sy[r]
-        for j in range(nx):
-            F = Fi[j]
-            W = Wi[j]
-            cb = cbr[j]
-            ca = car[j]
-            cbf = cb + 0.5 * sb[j] if order == 2 else cb
-            caf = ca - 0.5 * sa[j] if order == 2 else ca
-            cf = cbf if F > 0.0 else caf
-            perc = W * caf * (1.0 - cbf) if W > 0.0 else 0.0
-            f = F * cf - ky[j] * (ca - cb) - perc
-            fyi[j] = f if oyi[j] != 0 else 0.0
-    if klo + 1 <= i <= khi:
-        # row k = i - 1 has all its fluxes: update it
-        k = i - 1
-        ck = cin[k & mi]
-        ok = out[k & mo]
-        ak = act[k]
-        dk = dqx[1 - r]
-        fbot = fy[1 - r]
-        bot = k >= 1
-        top = k + 1 < ny
-        if mode == 0:
-            for j in range(nx):
-                d = dk[j]
-                if bot:
-                    d = d + fbot[j]
-                if top:
-                    d = d - fyi[j]
-                new = ck[j] + h * d * invv[j]
-                ok[j] = new if ak[j] != 0 else ok[j]
-        else:
-            for j in range(nx):
-                if ak[j] == 0:
-                    continue
-                d = dk[j]
-                if bot:
-                    d = d + fbot[j]
-                if top:
-                    d = d - fyi[j]
-                new = ck[j] + h * d * invv[j]
-                if mode == 1:
-                    new = a * ok[j] + (1.0 - a) * new
-                dd = abs(new - ok[j])
-                if dd > rate or dd != dd:  # a NaN, once seen, stays
-                    rate = dd
-                cmin = min(cmin, new)
-                cmax = max(cmax, new)
-                ok[j] = new
+                    if act[k, j] == 0:
+                        continue
+                    d = dqx[1 - r, j]
+                    if bot:
+                        d = d + fy[1 - r, j]
+                    if top:
+                        d = d - fy[r, j]
+                    new = cin[kk, j] + h * d * invv[j]
+                    if mode == 1:
+                        new = a * out[ko, j] + (1.0 - a) * new
+                    dd = abs(new - out[ko, j])
+                    if dd > rate or dd != dd:  # a NaN, once seen, stays
+                        rate = dd
+                    cmin = min(cmin, new)
+                    cmax = max(cmax, new)
+                    out[ko, j] = new
     return rate, cmin, cmax
 
 
-#: Rows of the ring buffers that carry a stage's output to the next stage (a power of two;
-#: the next stage, two rows behind, reads the last three rows written)
-RING = 4
+#: Rows of the ring buffers that carry a stage's output to the next stage (a power of two)
+RING = 16
+#: Row steps of a stage per call of :func:`_fv_rows` in the wavefront: the calls pass some 30
+#: arrays, each counted in and out atomically, so short rows (the 1-D verification layers) went
+#: twice as fast. The next stage reads the previous one's last ``BLOCK + 2`` rows: ``< RING``.
+BLOCK = 8
 
 
 @njit(cache=True, error_model="numpy")
@@ -412,25 +413,20 @@ def fv_step_fused(c, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0, Wx1,
                   invv, periodic, order, lim, dt, stages, sx, sy, fb, dqx, fy, frow):
     """:func:`fv_step` (forward Euler or SSPRK(s,2)) as one sweep over the rows.
 
-    The stages run as a wavefront: stage ``s`` steps row ``i - 2 s`` (:func:`_fv_row`) right
-    after stage ``s - 1`` has produced the rows it reads, and hands its rows to stage ``s + 1``
-    through ``rings[s]`` (:data:`RING` rows), so the face data are read from memory once per
-    step and the intermediate stages never leave the cache. ``sy``, ``dqx``, ``fy`` hold two
+    The stages run as a wavefront: stage ``s`` steps rows ``i - 2 s`` (:func:`_fv_rows`,
+    :data:`BLOCK` rows a call) right after stage ``s - 1`` has produced the rows they read,
+    and hands its rows to stage ``s + 1`` through ``rings[s]`` (:data:`RING` rows), so the
+    face data are read from memory once per step and the intermediate stages never leave the
+    cache. ``sy``, ``dqx``, ``fy`` hold two
     rows per stage ``(stages, 2, nx)``; ``rings`` is ``(stages - 1, RING, nx)``. Returns
     ``(max |c_new - c_old| / dt, min c_new, max c_new)`` over material cells (1/s, 1, 1).
     """
     ny, nx = c.shape
     if stages == 1:
-        rate, lo, hi = 0.0, np.inf, -np.inf
-        for i in range(ny + 1):
-            d, a0, a1 = _fv_row(i, c, -1, c, -1, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1,
-                                Wx0, Wx1, wt, Kx, Ky, invv, periodic, order, lim, dt, 2, 0.0,
-                                sx, sy[0], fb, dqx[0], fy[0], frow, 0, ny)
-            if d > rate or d != d:
-                rate = d
-            lo = min(lo, a0)
-            hi = max(hi, a1)
-        return rate / dt, lo, hi
+        d, lo, hi = _fv_rows(0, ny + 1, c, -1, c, -1, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1,
+                             Wx0, Wx1, wt, Kx, Ky, invv, periodic, order, lim, dt, 2, 0.0,
+                             sx, sy[0], fb, dqx[0], fy[0], frow, 0, ny)
+        return d / dt, lo, hi
     rate, lo, hi = _sweep(c, c, 0, ny, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0,
                           Wx1, wt, Kx, Ky, invv, periodic, order, lim, dt, stages, sx, sy, fb,
                           dqx, fy, frow)
@@ -451,23 +447,25 @@ def _sweep(c0, c, r0, r1, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0,
     top = stages - 1
     it0 = max(r0 - 2 * top - 1, 0)
     it1 = min(r1 + 2 * top, ny) + 2 * top
-    for it in range(it0, it1 + 1):
+    for it in range(it0, it1 + 1, BLOCK):
         for s in range(stages):
-            i = it - 2 * s
             a0 = max(r0 - 2 * (top - s), 0)
             b0 = min(r1 + 2 * (top - s), ny)
-            if i < max(a0 - 1, 0) or i > b0:
+            # this block's steps of stage s: it - 2 s .. it + BLOCK - 1 - 2 s, within its rows
+            i0 = max(it - 2 * s, a0 - 1, 0)
+            i1 = min(min(it + BLOCK - 1, it1) - 2 * s, b0)
+            if i1 < i0:
                 continue
             cin = c0 if s == 0 else rings[s - 1]
             mi = -1 if s == 0 else m
             if s < top:
-                _fv_row(i, cin, mi, rings[s], m, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1,
-                        Wx0, Wx1, wt, Kx, Ky, invv, periodic, order, lim, h, 0, 0.0, sx,
-                        sy[s], fb, dqx[s], fy[s], frow, a0, b0)
+                _fv_rows(i0, i1 + 1, cin, mi, rings[s], m, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0,
+                         Wy1, Wx0, Wx1, wt, Kx, Ky, invv, periodic, order, lim, h, 0, 0.0, sx,
+                         sy[s], fb, dqx[s], fy[s], frow, a0, b0)
             else:
-                d, l, u = _fv_row(i, cin, mi, c, -1, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0,
-                                  Wy1, Wx0, Wx1, wt, Kx, Ky, invv, periodic, order, lim, h, 1,
-                                  a, sx, sy[s], fb, dqx[s], fy[s], frow, r0, r1)
+                d, l, u = _fv_rows(i0, i1 + 1, cin, mi, c, -1, act, ox, oy, Fx0, Fx1, Fy0, Fy1,
+                                   Wy0, Wy1, Wx0, Wx1, wt, Kx, Ky, invv, periodic, order, lim,
+                                   h, 1, a, sx, sy[s], fb, dqx[s], fy[s], frow, r0, r1)
                 if d > rate or d != d:  # a NaN, once seen, stays
                     rate = d
                 lo = min(lo, l)
