@@ -47,10 +47,17 @@ INTORDER = 4
 # --------------------------------------------------------------------------------------------
 
 
+def _a(f):
+    """``f`` as a plain array view: skfem's ``DiscreteField`` copies its whole array on every
+    index (``u[0]``) and after every ufunc, which was a tenth of the hopper run; the values
+    are the same, so the forms compute the same numbers."""
+    return f.view(np.ndarray) if isinstance(f, np.ndarray) else f
+
+
 def strain(u, r):
     """Components (D_rr, D_zz, D_rz, D_θθ) of the axisymmetric strain rate of ``u`` (1/s)."""
     g = u.grad
-    return g[0][0], g[1][1], 0.5 * (g[0][1] + g[1][0]), u[0] / r
+    return g[0][0], g[1][1], 0.5 * (g[0][1] + g[1][0]), _a(u)[0] / r
 
 
 def ddot(a, b):
@@ -60,7 +67,7 @@ def ddot(a, b):
 
 def div_r(u, r):
     """Axisymmetric divergence ∂_r u_r + u_r/r + ∂_z u_z (1/s)."""
-    return u.grad[0][0] + u[0] / r + u.grad[1][1]
+    return u.grad[0][0] + _a(u)[0] / r + u.grad[1][1]
 
 
 # --------------------------------------------------------------------------------------------
@@ -71,67 +78,69 @@ def div_r(u, r):
 @BilinearForm
 def viscous(u, v, w):
     """∫ 2η D(u):D(v) r + ∫ 8 η' (D(u⁰):D(δu)) (D(u⁰):D(v)) r (Newton part in γ̇²)."""
-    r = w.x[0]
+    r = _a(w.x)[0]
     Du, Dv = strain(u, r), strain(v, r)
-    out = 2.0 * w["eta"] * ddot(Du, Dv)
+    out = 2.0 * _a(w["eta"]) * ddot(Du, Dv)
     if "deta" in w:
         D0 = strain(w["u0"], r)
-        out = out + 8.0 * w["deta"] * ddot(D0, Du) * ddot(D0, Dv)
+        out = out + 8.0 * _a(w["deta"]) * ddot(D0, Du) * ddot(D0, Dv)
     return out * r
 
 
 @BilinearForm
 def viscous_dp(q, v, w):
     """∫ 2 (∂η/∂p) δp D(u⁰):D(v) r (Newton coupling of viscosity to pressure)."""
-    r = w.x[0]
-    return 2.0 * w["detadp"] * q * ddot(strain(w["u0"], r), strain(v, r)) * r
+    r = _a(w.x)[0]
+    return 2.0 * _a(w["detadp"]) * _a(q) * ddot(strain(w["u0"], r), strain(v, r)) * r
 
 
 @BilinearForm
 def divergence(u, q, w):
     """−∫ q ∇·u r."""
-    r = w.x[0]
-    return -q * div_r(u, r) * r
+    r = _a(w.x)[0]
+    return -_a(q) * div_r(u, r) * r
 
 
 @BilinearForm
 def convection_jac(u, v, w):
     """ρ ∫ [(δu·∇)u⁰ + (u⁰·∇)δu]·v r."""
     u0 = w["u0"]
-    r = w.x[0]
+    r = _a(w.x)[0]
+    ua, va, u0a = _a(u), _a(v), _a(u0)
     out = 0.0
     for i in range(2):
         ci = 0.0
         for j in range(2):
-            ci = ci + u[j] * u0.grad[i][j] + u0[j] * u.grad[i][j]
-        out = out + ci * v[i]
-    return w["rho"] * out * r
+            ci = ci + ua[j] * u0.grad[i][j] + u0a[j] * u.grad[i][j]
+        out = out + ci * va[i]
+    return _a(w["rho"]) * out * r
 
 
 @LinearForm
 def residual_u(v, w):
     """∫ [2η D(u⁰):D(v) − p⁰ ∇·v + ρ (u⁰·∇)u⁰·v − f·v] r (gravity is added separately)."""
-    r = w.x[0]
+    r = _a(w.x)[0]
     u0 = w["u0"]
-    out = 2.0 * w["eta"] * ddot(strain(u0, r), strain(v, r)) - w["p0"] * div_r(v, r)
+    u0a, va = _a(u0), _a(v)
+    out = 2.0 * _a(w["eta"]) * ddot(strain(u0, r), strain(v, r)) - _a(w["p0"]) * div_r(v, r)
     for i in range(2):
         ci = 0.0
         for j in range(2):
-            ci = ci + u0[j] * u0.grad[i][j]
-        out = out + w["rho"] * ci * v[i]
-    out = out - (w["fr"] * v[0] + w["fz"] * v[1])
+            ci = ci + u0a[j] * u0.grad[i][j]
+        out = out + _a(w["rho"]) * ci * va[i]
+    out = out - (_a(w["fr"]) * va[0] + _a(w["fz"]) * va[1])
     return out * r
 
 
 @LinearForm
 def residual_p(q, w):
     """−∫ q ∇·u⁰ r."""
-    r = w.x[0]
-    return -q * div_r(w["u0"], r) * r
+    r = _a(w.x)[0]
+    return -_a(q) * div_r(w["u0"], r) * r
 
 
 def _tangent(w):
-    n = w.n
+    n = _a(w.n)
     return -n[1], n[0]
 
 
@@ -139,38 +148,42 @@ def _tangent(w):
 def friction_uu(u, v, w):
     """Coulomb friction, Newton part in u: ∫ μ_w p₊ ε²/(u_t²+ε²)^{3/2} δu_t v_t r ds."""
     tr, tz = _tangent(w)
-    ut = u[0] * tr + u[1] * tz
-    vt = v[0] * tr + v[1] * tz
-    return w["kt"] * ut * vt * w.x[0]
+    ua, va = _a(u), _a(v)
+    ut = ua[0] * tr + ua[1] * tz
+    vt = va[0] * tr + va[1] * tz
+    return _a(w["kt"]) * ut * vt * _a(w.x)[0]
 
 
 @BilinearForm
 def friction_up(q, v, w):
     """Coulomb friction, Newton part in p: ∫ μ_w H(p) δp u_t/√(u_t²+ε²) v_t r ds."""
     tr, tz = _tangent(w)
-    vt = v[0] * tr + v[1] * tz
-    return w["kp"] * q * vt * w.x[0]
+    va = _a(v)
+    vt = va[0] * tr + va[1] * tz
+    return _a(w["kp"]) * _a(q) * vt * _a(w.x)[0]
 
 
 @LinearForm
 def friction_res(v, w):
     """Coulomb friction traction: ∫ μ_w p₊ u_t/√(u_t²+ε²) v_t r ds."""
     tr, tz = _tangent(w)
-    vt = v[0] * tr + v[1] * tz
-    return w["tau"] * vt * w.x[0]
+    va = _a(v)
+    vt = va[0] * tr + va[1] * tz
+    return _a(w["tau"]) * vt * _a(w.x)[0]
 
 
 @BilinearForm
 def _mass_r(u, v, w):
     """ρ ∫ u·v r (pseudo-time mass matrix)."""
-    return w["rho"] * (u[0] * v[0] + u[1] * v[1]) * w.x[0]
+    ua, va = _a(u), _a(v)
+    return _a(w["rho"]) * (ua[0] * va[0] + ua[1] * va[1]) * _a(w.x)[0]
 
 
 @LinearForm
 def facet_flux(q, w):
     """∫ u⁰·n q r ds (volumetric flux per radian, weighted by the test function)."""
-    u0 = w["u0"]
-    return (u0[0] * w.n[0] + u0[1] * w.n[1]) * q * w.x[0]
+    u0, n = _a(w["u0"]), _a(w.n)
+    return (u0[0] * n[0] + u0[1] * n[1]) * _a(q) * _a(w.x)[0]
 
 
 # --------------------------------------------------------------------------------------------
