@@ -152,7 +152,7 @@ rule generate_synthetic_twin:
         RESULTS + "/{scene}/logs/generate_synthetic_twin.log",
     benchmark:
         RESULTS + "/{scene}/benchmarks/generate_synthetic_twin.tsv"
-    priority: 10  # the hopper chain to the calibration is the critical path
+    priority: 20  # the longest job of the chain to the calibration: first of its peers
     threads: 1
     resources:
         mem_mb=6000,
