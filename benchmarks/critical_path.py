@@ -7,10 +7,10 @@ directory::
     python benchmarks/critical_path.py [WORKDIR] [--csv FILE] [--top N]
 
 Prints the run's span (first job start to last job end), the sum of job wall times and what
-two cores would need at least (the larger of half that sum and the critical path), the
-longest jobs, the job time per rule, and the critical path: from the job that ended last,
-back through the input that became ready last, each job with its wall time and how long it
-waited after that input. ``--csv`` writes one row per job.
+two cores would need at least (the larger of half that sum and the longest chain of dependent
+jobs), the longest jobs, the job time per rule, the critical path (from the job that ended
+last, back through the input that became ready last, each job with its wall time and how long
+it waited after that input) and the longest chain. ``--csv`` writes one row per job.
 """
 
 from __future__ import annotations
@@ -67,6 +67,24 @@ def critical_path(js: list[dict]) -> list[tuple[dict, float]]:
     return chain[::-1]
 
 
+def longest_chain(js: list[dict]) -> list[dict]:
+    """The chain of dependent jobs with the largest sum of wall times (first to last): what no
+    number of cores can run faster."""
+    producer = {o: j for j in js for o in j["outputs"]}
+    best: dict[int, tuple[float, dict | None]] = {}
+    for j in sorted(js, key=lambda j: j["end"]):  # producers end before their consumers
+        preds = {id(producer[i]): producer[i] for i in j["inputs"]
+                 if i in producer and producer[i] is not j}
+        p = max(preds.values(), key=lambda p: best[id(p)][0], default=None)
+        best[id(j)] = (j["wall"] + (best[id(p)][0] if p else 0.0), p)
+    j = max(js, key=lambda j: best[id(j)][0])
+    chain = []
+    while j is not None:
+        chain.append(j)
+        j = best[id(j)][1]
+    return chain[::-1]
+
+
 def _label(j: dict) -> str:
     return f"{j['rule']} ({j['outputs'][0]})"
 
@@ -85,10 +103,12 @@ def main(argv=None) -> int:
     total = sum(j["wall"] for j in js)
     chain = critical_path(js)
     crit = sum(j["wall"] for j, _ in chain)
+    longest = longest_chain(js)
+    deps = sum(j["wall"] for j in longest)
     print(f"{len(js)} jobs; span {(t1 - t0) / 60:.1f} min (first start to last end); job wall "
           f"times add up to {total / 60:.1f} min; 2 cores need at least "
-          f"{max(total / 2, crit) / 60:.1f} min (half the sum {total / 120:.1f}, critical path "
-          f"{crit / 60:.1f})")
+          f"{max(total / 2, deps) / 60:.1f} min (half the sum {total / 120:.1f}, longest chain "
+          f"of dependent jobs {deps / 60:.1f})")
     print(f"\nlongest {a.top} jobs:")
     for j in sorted(js, key=lambda j: -j["wall"])[:a.top]:
         print(f"  {j['wall']:7.1f} s  {_label(j)}")
@@ -104,6 +124,9 @@ def main(argv=None) -> int:
     for j, wait in chain:
         print(f"  {(j['start'] - t0) / 60:6.1f} min  +{j['wall']:7.1f} s  (waited "
               f"{wait:6.1f} s)  {_label(j)}")
+    print(f"\nlongest chain of dependent jobs ({deps / 60:.1f} min):")
+    for j in longest:
+        print(f"  {(j['start'] - t0) / 60:6.1f} min  +{j['wall']:7.1f} s  {_label(j)}")
     if a.csv:
         a.csv.parent.mkdir(parents=True, exist_ok=True)
         on = {id(j) for j, _ in chain}

@@ -39,9 +39,10 @@ def test_jobs_and_the_chain_through_the_input_ready_last(tmp_path, capsys):
     chain = cp.critical_path(js)
     assert [j["rule"] for j, _ in chain] == ["mesh", "flow", "figure"]
     assert [w for _, w in chain] == pytest.approx([0.0, 0.5, 30.0])
+    assert [j["rule"] for j in cp.longest_chain(js)] == ["mesh", "flow", "figure"]
     assert cp.main([str(tmp_path), "--csv", str(tmp_path / "jobs.csv")]) == 0
     text = capsys.readouterr().out
-    assert "4 jobs; span 2.2 min" in text
+    assert "4 jobs; span 2.2 min" in text and "longest chain of dependent jobs 1.7)" in text
     assert "critical path (1.7 min of jobs, 0.5 min waiting to start)" in text
     assert (tmp_path / "jobs.csv").read_text().count("\n") == 5
 
