@@ -115,21 +115,20 @@ def fv_rhs(c, act, Fx, Kx, Wx, Fy, Ky, Wy, sink, periodic, order, lim, dq):
             cl = c[i, l]
             cr = c[i, r]
             # face values of the left and the right cell (the limiter is symmetric in its
-            # arguments: the same values serve the advective and the percolation flux)
+            # arguments: the same values serve both fluxes); the upwind one only without Wx
             clf = cl
             crf = cr
+            up = F > 0.0
             if order == 2:
-                ll = l - 1
-                if ll < 0:
-                    ll = nx - 1 if periodic else -1
-                if ll >= 0 and act[i, ll]:
-                    clf = cl + 0.5 * _limit(cl - c[i, ll], cr - cl, lim)
-                rr = r + 1
-                if rr >= nx:
-                    rr = 0 if periodic else -1
-                if rr >= 0 and act[i, rr]:
-                    crf = cr - 0.5 * _limit(c[i, rr] - cr, cr - cl, lim)
-            cf = clf if F > 0.0 else crf
+                if up or Wv != 0.0:
+                    ll = l - 1 if l > 0 else (nx - 1 if periodic else -1)
+                    if ll >= 0 and act[i, ll]:
+                        clf = cl + 0.5 * _limit(cl - c[i, ll], cr - cl, lim)
+                if not up or Wv != 0.0:
+                    rr = r + 1 if r + 1 < nx else (0 if periodic else -1)
+                    if rr >= 0 and act[i, rr]:
+                        crf = cr - 0.5 * _limit(c[i, rr] - cr, cr - cl, lim)
+            cf = clf if up else crf
             flux = F * cf - K * (cr - cl)
             if Wv != 0.0:
                 # percolation from the donor's to the receiver's face value (y-faces transposed)
