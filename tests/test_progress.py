@@ -101,6 +101,23 @@ def write(path, text):
     path.write_text(text)
 
 
+def test_a_time_stepped_steady_run_reports_its_residual_reduction():
+    """A run that stops once steady, long before t_end, reports at least the share of the
+    residual's reduction on a log scale (never less than t / t_end, never back)."""
+    from granseg.ads.solver import _Progress
+
+    lines = []
+    rep = _Progress(Progress(lines.append, every=0.0), t_end=40.0, interval=0.0)
+    for k, r in enumerate([1.0, 1e-2, 1e-4, 1e-3, 1e-6]):
+        rep(0.1 * k, k, rate=r, tol=1e-9)
+    pct = [float(LINE.search(x).group("pct")) for x in lines]
+    assert pct == pytest.approx([0.0, 22.2, 44.4, 44.4, 66.7], abs=0.05)
+    rep(30.0, 9, rate=1e-6, tol=1e-9)  # the time share once it is the larger
+    assert float(LINE.search(lines[-1]).group("pct")) == pytest.approx(75.0, abs=0.05)
+    rep(31.0, 10, rate=5e-10, tol=1e-9, force=True, steady=True)
+    assert float(LINE.search(lines[-1]).group("pct")) == 100.0
+
+
 def test_check_log_and_logs(tmp_path):
     good = "".join(f"x progress: {p:5.1f} % done, 1 s elapsed, ETA 1 s\n"
                    for p in range(0, 101, 10))

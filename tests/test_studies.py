@@ -51,6 +51,33 @@ def test_exact_rows_converge_for_the_default_scheme():
     assert all(r["wall_time_s"] > 0 and r["mass_error"] < 1e-10 for r in rows)
 
 
+def test_exact_rows_read_from_the_verification_table_are_the_runs_they_replace(tmp_path):
+    """The exact-solution runs the ADS verification made are this study's runs: read back
+    from the verification table they give the errors a run here gives, to the last bit; the
+    runs the table lacks (here the Gray-Thornton ones) still run here."""
+    from granseg import io
+    from granseg.ads import verification as v
+
+    fn, lab = v.CASES["steady-logistic"]
+    table = tmp_path / "ads.csv"
+    io.write_csv(v._rows("muscl-vanleer", "steady-logistic", fn, [8, 16], lab), table,
+                 columns=v.COLUMNS)
+    measured = wp.verification_runs(common.read_csv(table))
+    assert set(measured) == {("muscl-vanleer", "steady-logistic", 8),
+                             ("muscl-vanleer", "steady-logistic", 16)}
+    assert wp.ads_exact_cost([8, 16], ["muscl-vanleer"], measured) == pytest.approx(
+        wp.RUN_COST["gray-thornton"](8) + wp.RUN_COST["gray-thornton"](16))
+    read = wp.ads_exact_rows([8, 16], ["muscl-vanleer"], measured=measured)
+    ran = wp.ads_exact_rows([8, 16], ["muscl-vanleer"])
+    for a, b in zip(read, ran, strict=True):
+        assert (a["case"], a["resolution"]) == (b["case"], b["resolution"])
+        for k in ("error", "mass_error", "min_c", "max_c", "observed_order"):
+            assert a[k] == b[k]
+        assert a["timed_by"] == ("ADS verification" if a["case"] == "steady-logistic"
+                                 else "work-precision study")
+        assert a["wall_time_s"] > 0 and a["cpu_time_s"] > 0
+
+
 def test_drum_rows_use_both_references():
     prob = dict(radius=0.075, delta0=14.8e-3, omega=0.75, diffusivity=16.1e-6,
                 percolation_length=0.29e-3, initial_fines=0.5, t_end=0.5)

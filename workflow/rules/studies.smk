@@ -20,6 +20,9 @@ def studies_targets():
 rule run_ads_work_precision_study:
     message:
         "ADS work-precision study (exact solutions and the lens drum)"
+    input:
+        # its exact-solution runs that the verification made, with their times
+        verification=RESULTS + "/verification/ads.csv",
     output:
         table=report(
             RESULTS + "/tables/work_precision_ads.csv",

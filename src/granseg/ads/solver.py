@@ -158,22 +158,40 @@ class _Progress:
         self.fn = progress if callable(progress) else None
         self.t_end, self.interval = t_end, interval
         self.start = self.last = _time.perf_counter()
+        self._r0 = self._rmin = None  # first and smallest residual of a steady run
+        self._rf = 0.0  # fraction of a time-stepped steady run's residual reduction (log scale)
 
-    def __call__(self, t, steps, force=False, steady=False):
+    def __call__(self, t, steps, force=False, steady=False, rate=None, tol=None):
         if self.fn is None:
             return
+        if rate is not None and tol is not None:
+            self._residual(rate, tol)
         now = _time.perf_counter()
         if not force and now - self.last < self.interval:
             return
         self.last = now
         if isinstance(self.fn, Progress):
-            f = 1.0 if steady or self.t_end <= 0 else t / self.t_end
+            f = 1.0 if steady or self.t_end <= 0 else max(t / self.t_end, self._rf)
             self.fn(f, f"t = {t:.5g} of {self.t_end:.5g} s, {steps} steps"
                     + (", steady" if steady else ""), force=force)
             return
         el = now - self.start
         eta = el * (self.t_end - t) / t if t > 0 else float("inf")
         self.fn({"t": t, "t_end": self.t_end, "steps": steps, "elapsed_s": el, "eta_s": eta})
+
+    def _residual(self, rate, tol):
+        """A time-stepped run that stops once steady ends long before ``t_end``: its fraction
+        done is at least the share of the residual's reduction achieved on a log scale,
+        ``log(r0 / r_min) / log(r0 / tol)``, which grows about linearly once the slowest mode
+        dominates (the steady verification layers stop at a few seconds of 40)."""
+        if not (math.isfinite(rate) and rate > 0.0 and tol > 0.0):
+            return
+        if self._r0 is None:
+            self._r0 = self._rmin = rate
+        self._rmin = min(self._rmin, rate)
+        if self._r0 > tol:
+            self._rf = max(self._rf, min(math.log(self._r0 / self._rmin)
+                                         / math.log(self._r0 / tol), 1.0))
 
     #: the most an implicit steady iteration is credited with: the drum's solves take 15-48
     #: iterations, and the first one's drop from the uniform start (10-16 % of the log range) says
@@ -372,7 +390,7 @@ def solve_variables(
             break
         if np.any(np.abs(stops - t) <= 1e-12 * max(1.0, t)):
             record(t)
-        report(t, steps)
+        report(t, steps, rate=rate, tol=tol)
     if steady_solver == "explicit":
         report(t, steps, force=True, steady=steady_time is not None)
     if variable:

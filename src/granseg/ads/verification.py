@@ -20,8 +20,8 @@ Cases with a spatially varying diffusivity ``D(x)`` (:data:`FIELD_CASES`, run by
   uniform state with a discontinuous ``D`` field (planar drum, axisymmetric cylinder).
 
 :func:`run_cases` runs them all for every scheme in :data:`~granseg.ads.SCHEMES` and returns rows
-``scheme, case, grid, error, observed_order, mass_error, wall_time_s`` (plus ``min_c``,
-``max_c`` and ``note``); ``observed_order`` is the slope of a least-squares fit of
+``scheme, case, grid, error, observed_order, mass_error, wall_time_s, cpu_time_s`` (plus
+``min_c``, ``max_c`` and ``note``); ``observed_order`` is the slope of a least-squares fit of
 ``log(error)`` against ``log(1/h)`` over all grids of the case.
 """
 
@@ -51,7 +51,7 @@ def _logistic_cell_average(z0, z1, Pe, A):
 
 
 def steady_logistic(scheme: str, ny: int, *, t_end: float = 40.0, steady_tol: float = 1e-9,
-                    steady_solver: str = "explicit", **layer) -> dict:
+                    steady_solver: str = "explicit", progress=None, **layer) -> dict:
     """Steady profile in a closed layer in uniform shear, no normal flow.
 
     Exact solution (facts sheet Sec. 3): ``c(z) = 1 / (1 + A exp(Pe z))``, ``z = y/h``,
@@ -66,7 +66,8 @@ def steady_logistic(scheme: str, ny: int, *, t_end: float = 40.0, steady_tol: fl
                                   nx=2, ny=ny)
     t0 = time.perf_counter()
     ds = solve(flow, diffusivity=p["D"], percolation_length=p["S"], initial_fines=p["c0"],
-               t_end=t_end, steady_tol=steady_tol, scheme=scheme, steady_solver=steady_solver)
+               t_end=t_end, steady_tol=steady_tol, scheme=scheme, steady_solver=steady_solver,
+               progress=progress)
     wall = time.perf_counter() - t0
     c = ds["concentration_small"].isel(time=-1).values[:, 0]
     z = np.arange(ny + 1) / ny
@@ -274,15 +275,28 @@ def _fit_order(grids, errors) -> float:
     return float(-np.polyfit(np.log(1.0 / g[ok]), np.log(e[ok]), 1)[0] * -1)
 
 
+def warm_up(schemes) -> None:
+    """Compile (or load) the numba kernels of ``schemes`` on a tiny problem, so that the
+    timings of the runs that follow exclude it."""
+    flow = analytic.sheared_layer(height=0.01, length=0.005, shear_rate=10.0, nx=4, ny=4)
+    for s in schemes:
+        solve(flow, diffusivity=1e-5, percolation_length=5e-4, initial_fines=0.3, t_end=1e-3,
+              scheme=s)
+
+
 def _rows(scheme, case, fn, grids, label):
     rows = []
     for n in grids:
+        w0, c0 = time.perf_counter(), time.process_time()
         try:
             r = fn(scheme, n)
         except ParameterError as exc:  # scheme not applicable (e.g. axisymmetric)
-            r = {"error": float("nan"), "mass_error": float("nan"), "wall_time_s": 0.0,
-                 "min_c": float("nan"), "max_c": float("nan"),
-                 "note": f"not applicable: {exc}"}
+            r = {"error": float("nan"), "mass_error": float("nan"), "min_c": float("nan"),
+                 "max_c": float("nan"), "note": f"not applicable: {exc}"}
+            w0, c0 = time.perf_counter(), time.process_time()  # nothing ran: times 0
+        # wall and CPU time of the case's run (solve and exact solution), compiled kernels
+        # loaded before (warm_up): the work-precision study reads them for its exact cases
+        r.update(wall_time_s=time.perf_counter() - w0, cpu_time_s=time.process_time() - c0)
         rows.append({"scheme": scheme, "case": case, "grid": label(n), **r})
     order = _fit_order(grids, [r["error"] for r in rows]) if len(grids) > 1 else float("nan")
     for r in rows:
@@ -371,7 +385,7 @@ FIELD_CASES = {
         lambda s, n: closed_vessel(s, n, "axisymmetric", d_jump=5.0), lambda n: f"{n}x{n}"),
 }
 COLUMNS = ("scheme", "case", "grid", "error", "observed_order", "mass_error", "wall_time_s",
-           "min_c", "max_c", "note")
+           "cpu_time_s", "min_c", "max_c", "note")
 
 
 def run_cases(quick: bool = False, progress=None) -> list[dict]:
@@ -383,6 +397,7 @@ def run_cases(quick: bool = False, progress=None) -> list[dict]:
     """
     runs = [(name, case, fn, GRIDS[case][0 if quick else 1], label)
             for name in _schemes.SCHEMES for case, (fn, label) in CASES.items()]
+    warm_up(_schemes.SCHEMES)
     return _run(runs, progress)
 
 
@@ -395,6 +410,7 @@ def run_field_cases(quick: bool = False, progress=None) -> list[dict]:
     runs = [(name, case, fn, FIELD_GRIDS[case][0 if quick else 1], label)
             for name, sch in _schemes.SCHEMES.items() if sch.uses_projection
             for case, (fn, label) in FIELD_CASES.items()]
+    warm_up(sorted({name for name, *_ in runs}))
     return _run(runs, progress)
 
 

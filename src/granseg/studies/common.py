@@ -11,6 +11,7 @@ import numpy as np
 from .. import io as gio
 from ..ads import schemes as _schemes
 from ..ads.lax_wendroff import LaxWendroffScheme
+from ..ads.verification import warm_up  # noqa: F401 (the studies' warm-up)
 
 #: The labelled variant of the paper's scheme: the percolation term as a central difference of
 #: the flux ``|Delta_y v_x| c (1 - c)``, zero at boundary nodes (an alternative reading of "zero
@@ -45,17 +46,6 @@ class Timer:
         self.wall_s = time.perf_counter() - self.w0
         self.cpu_s = time.process_time() - self.c0
         return False
-
-
-def warm_up(schemes) -> None:
-    """Compile the numba kernels of ``schemes`` on a tiny problem so that timings exclude it."""
-    from ..ads import solve
-    from ..flows import analytic
-
-    flow = analytic.sheared_layer(height=0.01, length=0.005, shear_rate=10.0, nx=4, ny=4)
-    for s in schemes:
-        solve(flow, diffusivity=1e-5, percolation_length=5e-4, initial_fines=0.3, t_end=1e-3,
-              scheme=s)
 
 
 def _fmt(v):

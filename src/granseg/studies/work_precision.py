@@ -46,6 +46,32 @@ EXACT_CASES = {
     "gray-thornton": verification.gray_thornton,
 }
 
+#: Estimated cost (s) of one run with ``n`` cells across, for the progress weights only: the
+#: steady layer marches to steady (cost ~ n^2.5; 1.9 s at 64 and 10.8 s at 128 cells with the
+#: default scheme, 9.5-20 s at 128 with the others), the Gray-Thornton front runs a fixed time
+#: (0.1-0.3 s at 128); a lens-drum run is cells times steps (4-6 s at 384 cells across)
+#: [measured, one core]. The exact-solution part is 5-8 times the drum part.
+RUN_COST = {
+    "steady-logistic": lambda n: 8e-5 * n**2.5,
+    "gray-thornton": lambda n: 0.02 + 1e-5 * n**2,
+    "lens-drum": lambda n: 8e-8 * n**3,
+}
+
+
+def ads_exact_cost(grids, schemes, measured=None) -> float:
+    """Estimated seconds of :func:`ads_exact_rows` (:data:`RUN_COST`), but for the runs in
+    ``measured``."""
+    measured = measured or {}
+    return sum(RUN_COST[case](n) for s in schemes for case in EXACT_CASES for n in grids
+               if (label(s), case, n) not in measured)
+
+
+def ads_drum_cost(grids, reference_grid: int, schemes, references=None) -> float:
+    """Estimated seconds of :func:`ads_drum_rows` (:data:`RUN_COST`)."""
+    refs = DRUM_REFERENCES if references is None else references
+    cost = RUN_COST["lens-drum"]
+    return len(refs) * cost(reference_grid) + len(list(schemes)) * sum(cost(n) for n in grids)
+
 
 def fit_order(resolutions, errors) -> float:
     """Slope of ``log(error)`` against ``log(resolution)`` (cells per length), least squares."""
@@ -56,27 +82,62 @@ def fit_order(resolutions, errors) -> float:
     return float(-np.polyfit(np.log(n[ok]), np.log(e[ok]), 1)[0])
 
 
-def ads_exact_rows(grids, schemes, progress=None) -> list[dict]:
+#: The verification case (:data:`granseg.ads.verification.CASES`) of each exact case: the same
+#: function with the same arguments, so its rows are this study's runs.
+VERIFICATION_CASES = {"steady-logistic": "steady-logistic", "gray-thornton": "gray-thornton-shocks"}
+
+
+def verification_runs(rows) -> dict:
+    """The runs of the ADS verification table (rows of ``results/verification/ads.csv``, as
+    read) that are exact cases of this study: ``{(scheme, case, n): row}``."""
+    case_of = {v: k for k, v in VERIFICATION_CASES.items()}
+    out = {}
+    for r in rows:
+        case, (n, _, width) = case_of.get(r["case"]), r["grid"].partition("x")
+        if case is None or width != "2" or not r.get("cpu_time_s") or r["error"] in ("", "nan"):
+            continue
+        out[(r["scheme"], case, int(n))] = r
+    return out
+
+
+def ads_exact_rows(grids, schemes, progress=None, measured=None) -> list[dict]:
     """Rows ``case, scheme, resolution, error, observed_order, wall_time_s, cpu_time_s, ...``;
-    ``progress`` (a :class:`granseg.progress.Progress`) hears each run."""
-    warm_up(schemes)
+    ``progress`` (a :class:`granseg.progress.Progress`) hears each run. ``measured``
+    (:func:`verification_runs`) holds runs the ADS verification made and timed: those are
+    taken from it (``timed_by`` says which job timed a row), the others run here."""
+    measured = measured or {}
     runs = [(scheme, case, n) for scheme in schemes for case in EXACT_CASES for n in grids]
-    parts = iter(members(progress, [n**2 for *_, n in runs],
-                         [f"{case}, {label(s)}, n = {n}" for s, case, n in runs]))
+    todo = [(s, case, n) for s, case, n in runs if (label(s), case, n) not in measured]
+    warm_up({s for s, *_ in todo})
+    parts = iter(members(progress, [RUN_COST[case](n) for _, case, n in todo],
+                         [f"{case}, {label(s)}, n = {n}" for s, case, n in todo]))
     rows = []
     for scheme in schemes:
         for case, fn in EXACT_CASES.items():
             part = []
             for n in grids:
-                with Timer() as tm:
-                    r = fn(scheme, n)
-                report(next(parts), 1.0, f"error {r['error']:.3g}")
+                known = measured.get((label(scheme), case, n))
+                if known is not None:
+                    r = {k: float(known[k]) for k in ("error", "mass_error", "min_c", "max_c",
+                                                       "wall_time_s", "cpu_time_s")}
+                    timed_by = "ADS verification"
+                else:
+                    run = next(parts)
+                    # the steady layer reports as it goes (its largest runs are ~10 % of the
+                    # study)
+                    kw = {"progress": run} if case == "steady-logistic" and run is not None else {}
+                    with Timer() as tm:
+                        r = fn(scheme, n, **kw)
+                    r.update(wall_time_s=tm.wall_s, cpu_time_s=tm.cpu_s)
+                    timed_by = "work-precision study"
+                    report(run, 1.0, f"error {r['error']:.3g}")
                 part.append({
                     "case": case, "scheme": label(scheme), "resolution": n,
                     "resolution_kind": "cells across the layer", "error": r["error"],
                     "error_kind": "mean |c - exact cell average|",
                     "mass_error": r["mass_error"], "min_c": r["min_c"], "max_c": r["max_c"],
-                    "wall_time_s": tm.wall_s, "cpu_time_s": tm.cpu_s,
+                    "wall_time_s": r["wall_time_s"], "cpu_time_s": r["cpu_time_s"],
+                    "timed_by": timed_by,
                 })
             order = fit_order(grids, [r["error"] for r in part])
             for r in part:
@@ -142,7 +203,8 @@ def ads_drum_rows(grids, reference_grid: int, schemes, *, references=DRUM_REFERE
     the error against *any* conservative solution from below (the exact solution keeps the
     fines volume of the closed drum, and ``mean |c - c*| >= |mean c - mean c*|`` on the run's
     own material cells), so it needs no reference. ``progress`` (a
-    :class:`granseg.progress.Progress`) hears each run, weighted by cells times steps (n^3).
+    :class:`granseg.progress.Progress`) hears each run, weighted by cells times steps (n^3,
+    :data:`RUN_COST`).
     """
     for n in grids:
         if reference_grid % n:
@@ -150,7 +212,7 @@ def ads_drum_rows(grids, reference_grid: int, schemes, *, references=DRUM_REFERE
     warm_up(set(schemes) | set(references))
     runs = [(ref, reference_grid) for ref in references] + [(s, n) for s in schemes
                                                               for n in grids]
-    parts = iter(members(progress, [n**3 for _, n in runs],
+    parts = iter(members(progress, [RUN_COST["lens-drum"](n) for _, n in runs],
                          [f"lens drum, {label(s)}, n = {n}" for s, n in runs]))
     refs = {}
     rows = []
@@ -188,7 +250,7 @@ def _drum_row(scheme, n, attrs, tm, role):
         "clipped_nodes": (attrs["clipped_nodes_below_0"] + attrs["clipped_nodes_above_1"]
                           if "clipped_nodes_below_0" in attrs else None),
         "steps": attrs["steps"], "dt_s": attrs["dt_s"],
-        "wall_time_s": tm.wall_s, "cpu_time_s": tm.cpu_s,
+        "wall_time_s": tm.wall_s, "cpu_time_s": tm.cpu_s, "timed_by": "work-precision study",
     }
 
 
