@@ -29,14 +29,15 @@ class HostCache:
     def __init__(self):
         #: the mask of the indices ``idx`` and those indices
         self.key = self.idx = None
-        #: work arrays of the compiled :func:`merge_thin`
-        self.work = None
+        #: work arrays of the compiled :func:`merge_thin` (its masks: half-full, thin) and of
+        #: the compiled :func:`redistribute`
+        self.work = self.sweep_work = None
 
     def __call__(self, half: np.ndarray) -> np.ndarray:
         from scipy.ndimage import distance_transform_edt
 
-        if self.key is None or self.key.shape != half.shape or not np.array_equal(half,
-                                                                                 self.key):
+        if (self.key is None or self.key.shape != half.shape
+                or not moving_kernels.same_mask(half, self.key)):
             self.idx = distance_transform_edt(~half, return_indices=True)[1]
             self.key = half.copy()
         return self.idx
@@ -102,15 +103,20 @@ def _merge_thin_compiled(q, m, active, mfloor, V, thin, hosts) -> float:
     return float(moved[:n].sum())  # NumPy's pairwise sum, as in the NumPy form
 
 
-def _redistribute_compiled(q, m, active, mfloor, V, sweeps, hosts) -> float:
-    """:func:`redistribute` in compiled sweeps (bit for bit), hosts from ``hosts``."""
+def _redistribute_compiled(q, m, active, mfloor, V, sweeps, hosts, half=None) -> float:
+    """:func:`redistribute` in compiled sweeps (bit for bit), hosts from ``hosts``; ``half``:
+    the half-full mask of these ``m`` if known (the compiled :func:`merge_thin` of the same
+    step leaves it, as merging moves fines only)."""
     if not moving_kernels.out_of_bounds(q, m, active, mfloor):
         return 0.0  # the first sweep would find nothing to move
-    V = mfloor * 1e12 if V is None else V
-    half = active & (m >= 0.5 * V)
+    if half is None:
+        V = mfloor * 1e12 if V is None else V
+        half = active & (m >= 0.5 * V)
     half_any = bool(half.any())
     hi, hj = hosts(half) if half_any else (np.zeros(q.shape, np.int64),) * 2
-    bad, buf = np.empty((3, q.size)), np.empty(q.size)
+    if hosts.sweep_work is None or hosts.sweep_work[1].size != q.size:
+        hosts.sweep_work = (np.empty((3, q.size)), np.empty(q.size))
+    bad, buf = hosts.sweep_work
     moved = 0.0
     for _ in range(sweeps):
         n = moving_kernels.redistribute_sweep(q, m, active, mfloor, half_any, hi, hj, bad, buf)
@@ -120,7 +126,8 @@ def _redistribute_compiled(q, m, active, mfloor, V, sweeps, hosts) -> float:
     return moved
 
 
-def redistribute(q, m, active, mfloor, V=None, sweeps: int = 8, hosts=None) -> float:
+def redistribute(q, m, active, mfloor, V=None, sweeps: int = 8, hosts=None,
+                 half=None) -> float:
     """Conservatively restore ``0 <= q <= m`` in place; return the fines volume moved.
 
     A cell whose material volume ``m`` is tiny next to the volume flowing through it in one step
@@ -132,10 +139,11 @@ def redistribute(q, m, active, mfloor, V=None, sweeps: int = 8, hosts=None) -> f
     (``m >= V / 2``; for a cell that is itself half full, its fullest material 4-neighbour):
     the redistribution of cut-cell finite-volume methods. Totals are kept to round-off; repeated
     up to ``sweeps`` times while any cell is still out of bounds. ``hosts``: a
-    :class:`HostCache` (None: search the nearest half-full cells anew).
+    :class:`HostCache` (None: search the nearest half-full cells anew); with it, ``half`` may
+    give the half-full mask ``active & (m >= V / 2)`` of these ``m``.
     """
     if hosts is not None:
-        return _redistribute_compiled(q, m, active, mfloor, V, sweeps, hosts)
+        return _redistribute_compiled(q, m, active, mfloor, V, sweeps, hosts, half)
     ny, nx = q.shape
     V = mfloor * 1e12 if V is None else V
     moved = 0.0

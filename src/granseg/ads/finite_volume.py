@@ -298,8 +298,9 @@ class FVVariableStepper(FVStepper):
         self.discharged_q += oq
         self.merged += merge_thin(self.q, self.m, p.active, self.mfloor, g.V,
                                   hosts=self.hosts)
+        # merging moved fines only: its half-full mask is the one of these m
         self.redistributed += redistribute(self.q, self.m, p.active, self.mfloor, g.V,
-                                           hosts=self.hosts)
+                                           hosts=self.hosts, half=self.hosts.work[0])
         return moving_kernels.variable_concentration(self.q, self.m, self.mfloor, self.act, c, dt)
 
     def _x_percolation(self, fill: np.ndarray, t: float, dt: float):

@@ -98,6 +98,18 @@ def variable_concentration(q, m, mfloor, active, c, dt):
 
 
 @njit(cache=True, error_model="numpy")
+def same_mask(a, b):
+    """Whether two boolean masks of one shape are equal (``np.array_equal`` without its
+    temporary arrays)."""
+    ny, nx = a.shape
+    for i in range(ny):
+        for j in range(nx):
+            if a[i, j] != b[i, j]:
+                return False
+    return True
+
+
+@njit(cache=True, error_model="numpy")
 def thin_cells(m, active, mfloor, V, thin, half, thin_c):
     """Masks of :func:`granseg.ads.cut_cell.merge_thin` into ``half`` (material cells at least
     half full) and ``thin_c`` (``mfloor < m < thin V``); returns ``(any thin, any half)``."""
