@@ -140,3 +140,31 @@ def test_study_figures_from_rows():
             for m in ("", "clipping (bounded only by clipping)", "StabilityError")]
     assert [studies.outcome(r) for r in rows] == ["ok", "clipped", "stopped with error"]
     assert studies.figure_stability_map(rows) is not None
+
+
+def test_fem_cases_with_the_same_parameters_run_once(monkeypatch):
+    """The base case on two axes of the FEM map (lambda = 0.03 s-1 and cohesion = 0 Pa are
+    both the base parameters) is one run: the second row takes it over and says so."""
+    from types import SimpleNamespace
+
+    import granseg.fem.drum as fd
+
+    calls = []
+
+    def fake_solve(p, progress=None):
+        calls.append(p)
+        return SimpleNamespace(u=np.zeros(3), history={"newton_total": 7, "surface_steps": 3,
+                                                       "newton_iterations": [2, 3, 2]})
+
+    monkeypatch.setattr(fd, "solve_drum", fake_solve)
+    monkeypatch.setattr(fd, "summary", lambda sol: {"kinematic_residual": 0.0,
+                                                    "area_error": 1e-4, "delta0_m": 0.013,
+                                                    "repose_angle_deg": 24.0})
+    rows = stability.fem_rows(lambdas=(0.03,), angles=(), cohesions=(0.0, 50.0), froudes=(),
+                              coarse=(), cfls=())
+    assert len(calls) == 2 and len(rows) == 3
+    lam, c0, c50 = rows
+    assert c0["parameter"].startswith("cohesion") and c0["value"] == 0.0
+    assert "same parameters" in c0["message"] and "same parameters" not in c50["message"]
+    for k in ("converged", "iterations", "time_to_solution_s", "fines_relative_change"):
+        assert c0[k] == lam[k]

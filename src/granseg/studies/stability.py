@@ -254,6 +254,8 @@ def fem_rows(*, size: float = 0.012, lambdas=(0.3, 0.03, 0.003), angles=(5.0, 25
     cases += [("element size, m", "size_surface", v) for v in coarse]
     cases += [("surface step CFL", "cfl", v) for v in cfls]
     rows = []
+    done = {}  # a case whose parameters equal an earlier case's (e.g. the base case on two
+    #           axes) is that case's run: its row is taken over, and says so
     for k, (what, key, v) in enumerate(cases):
         part = None if progress is None else progress.part(k, len(cases), f"{what} = {v:g}")
         if key == "froude":
@@ -265,6 +267,15 @@ def fem_rows(*, size: float = 0.012, lambdas=(0.3, 0.03, 0.003), angles=(5.0, 25
             if key == "cfl":
                 kw["dt_max"] = 1.0
             p = replace(base, **kw)
+        if p in done:
+            first = done[p]
+            rows.append({**first, "case": f"drum: {what.split(',')[0]}", "parameter": what,
+                         "value": v, "message": f"{first['message']}; the run of "
+                         f"{first['parameter'].split(',')[0]} = {first['value']:g} (same "
+                         "parameters)"})
+            report(part, 1.0, f"same parameters as {first['parameter']} = {first['value']:g}",
+                   force=True)
+            continue
         with Timer() as tm:
             try:
                 sol = fd.solve_drum(p, progress=part)
@@ -288,5 +299,6 @@ def fem_rows(*, size: float = 0.012, lambdas=(0.3, 0.03, 0.003), angles=(5.0, 25
                     out["iterations"] = len(hist) - 1
         rows.append(_row("fem", f"drum: {what.split(',')[0]}", what, v, "taylor-hood-p2p1",
                          f"h={p.size_surface:g} m", time_to_solution_s=tm.wall_s, **out))
+        done[p] = rows[-1]
         report(part, 1.0, rows[-1]["failure_mode"] or "ok", force=True)
     return rows
