@@ -40,12 +40,10 @@ bench: $(STAMP)
 venv: $(STAMP)
 
 # The stamp is older than the lock or pyproject when either changed: rebuild from scratch.
-# --no-compile: pip would byte-compile every module of every package (half of the install's
-# time); Python compiles the modules a run imports on first import and caches them.
 $(STAMP): environment.lock pyproject.toml
 	rm -rf $(VENV)
 	$(PYTHON) -m venv $(VENV)
-	$(VENV)/bin/python -m pip install --quiet --no-compile --require-hashes --no-deps -r environment.lock
+	$(VENV)/bin/python -m pip install --quiet --upgrade-strategy only-if-needed --require-hashes --no-deps -r environment.lock
 	$(VENV)/bin/python -m pip install --quiet --no-deps --no-build-isolation -e .
 	touch $(STAMP)
 
