@@ -26,16 +26,15 @@ import numpy as np
 import scipy.sparse as sp
 from skfem import (
     Basis,
-    BilinearForm,
     ElementTriP1,
     ElementTriP2,
     ElementVector,
     FacetBasis,
-    LinearForm,
     asm,
 )
 
 from ..errors import ParameterError
+from .assembly import BilinearForm, LinearForm
 from .newton import LineSearch, newton, solve_sparse
 from .rheology import coulomb_wall, positive_part
 

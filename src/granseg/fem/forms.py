@@ -49,17 +49,16 @@ import numpy as np
 import scipy.sparse as sp
 from skfem import (
     Basis,
-    BilinearForm,
     ElementTriP1,
     ElementTriP2,
     ElementVector,
     FacetBasis,
-    LinearForm,
     asm,
 )
 from skfem.helpers import ddot, div, dot, sym_grad
 
 from ..errors import ParameterError
+from .assembly import BilinearForm, LinearForm
 from .newton import LineSearch, NewtonReport, newton, solve_sparse
 from .rheology import check_positive
 
