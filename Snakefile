@@ -8,9 +8,13 @@ from granseg import scenes as gscenes
 
 min_version("9.0")
 
-# One numba thread per job: the jobs share the cores (-cN); the ADS kernels' row tiles would
-# only oversubscribe them. Set NUMBA_NUM_THREADS to override.
-os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+# One thread per job in every threaded library, as `make` sets them: the jobs share the cores
+# (-cN). numba's row tiles would only oversubscribe them, and MKL's threads (the FEM jobs'
+# PARDISO solves) spin-wait, starving the job on the other core (a drum FEM solve beside a busy
+# core: 45.7 s with MKL's default two threads, 29.2 s with one; PARDISO's parallel
+# factorisation also sums in a thread-dependent order). Set a variable to override.
+for _var in ("NUMBA_NUM_THREADS", "MKL_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
 
 configfile: "config/config.yaml"
