@@ -279,19 +279,29 @@ def _fused_case(case):
     return problem
 
 
+def _set_ring(st, rows):
+    """Give the stepper ``st`` ring buffers of ``rows`` rows (None: keep its own)."""
+    if rows is not None:
+        st.rings = np.zeros((st.rings.shape[0], rows, st.rings.shape[2]))
+
+
 @pytest.mark.parametrize("scheme, case", [
     ("muscl-vanleer", "drum"), ("muscl-vanleer-rk2", "drum"), ("muscl-minmod", "axisymmetric"),
     ("upwind", "periodic"), ("muscl-vanleer", "periodic"), ("muscl-vanleer", "d-field"),
     ("muscl-vanleer", "two-samples"),
 ])
-def test_fused_step_is_the_reference_step_bit_for_bit(scheme, case):
+@pytest.mark.parametrize("ring", [None, 8])
+def test_fused_step_is_the_reference_step_bit_for_bit(scheme, case, ring):
     """The fused, wavefront kernel (fv_kernels.fv_step_fused) gives the same bits as the
-    reference kernel fv_kernels.fv_step (fv_rhs per stage) with the interpolated coefficients."""
+    reference kernel fv_kernels.fv_step (fv_rhs per stage) with the interpolated coefficients,
+    with its default rings (the test grids fit in one block of rows) and with rings of 8 rows
+    (blocks of 4 rows: the wavefront across blocks)."""
     from granseg.ads import fv_kernels
     from granseg.ads.finite_volume import FVStepper
 
     problem = _fused_case(case)
     st = FVStepper(ads.SCHEMES[scheme], problem)
+    _set_ring(st, ring)
     rng = np.random.default_rng(3)
     a = np.where(problem.active, rng.uniform(0.05, 0.95, problem.active.shape), 0.0)
     b = a.copy()
@@ -316,13 +326,17 @@ def test_fused_step_is_the_reference_step_bit_for_bit(scheme, case):
     ("muscl-minmod", "axisymmetric", 2), ("muscl-vanleer", "periodic", 2),
     ("muscl-vanleer", "drum-gt", 2), ("muscl-vanleer", "periodic-gt", 3),
 ])
-def test_tiled_step_is_the_one_sweep_step_bit_for_bit(scheme, case, tiles):
+@pytest.mark.parametrize("ring", [None, 8])
+def test_tiled_step_is_the_one_sweep_step_bit_for_bit(scheme, case, tiles, ring):
     """Row tiles stepped apart (fv_kernels.fv_step_tiled; sequentially here if numba has one
-    thread) give the bits, the rate and the bounds of the one-sweep fused step."""
+    thread) give the bits, the rate and the bounds of the one-sweep fused step (default rings
+    and rings of 8 rows, as in the fused-step test)."""
     from granseg.ads.finite_volume import FVStepper
 
     problem = _fused_case(case)
     one, tiled = FVStepper(ads.SCHEMES[scheme], problem), FVStepper(ads.SCHEMES[scheme], problem)
+    _set_ring(one, ring)
+    _set_ring(tiled, ring)
     assert one.set_tiles(1) == 1
     # 40 and 16 rows: allow tiles of one row per stage
     assert tiled.set_tiles(tiles, rows_per_stage=1) == tiles

@@ -17,6 +17,19 @@ from .cut_cell import HostCache, merge_thin, redistribute
 from .grid import Grid
 from .problem import Problem
 
+#: Cells a wavefront call of ``fv_kernels._fv_rows`` steps at least: a call passes some 30
+#: arrays, each counted in and out atomically, most of the step on short rows (1-D layers).
+BLOCK_CELLS = 2048
+
+
+def ring_rows(nx: int) -> int:
+    """Rows of the rings that carry a stage's rows to the next in
+    :func:`fv_kernels.fv_step_fused` (rows of ``nx`` cells): a power of two, twice the rows a
+    stage steps per call (>= 8 rows and :data:`BLOCK_CELLS` cells); the next stage reads the
+    last ``block + 2`` rows."""
+    block = max(8, -(-BLOCK_CELLS // max(int(nx), 1)))
+    return 2 * (1 << (block - 1).bit_length())
+
 
 class FiniteVolumeScheme:
     """Conservative finite-volume scheme on projected, exactly divergence-free face fluxes.
@@ -152,7 +165,7 @@ class FVStepper:
         else:
             self.kx, self.ky = self.Kx, self.Ky
         s = self.scheme.stages
-        self.rings = np.zeros((max(s - 1, 1), fv_kernels.RING, nx))
+        self.rings = np.zeros((max(s - 1, 1), ring_rows(nx), nx))
         self.sx = np.zeros(nx)
         self.sy = np.zeros((s, 2, nx))
         self.fb = np.zeros(nx + 1)

@@ -399,25 +399,17 @@ def _fv_rows(i0, i1, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1
     return rate, cmin, cmax
 
 
-#: Rows of the ring buffers that carry a stage's output to the next stage (a power of two)
-RING = 16
-#: Row steps of a stage per call of :func:`_fv_rows` in the wavefront: the calls pass some 30
-#: arrays, each counted in and out atomically, so short rows (the 1-D verification layers) went
-#: twice as fast. The next stage reads the previous one's last ``BLOCK + 2`` rows: ``< RING``.
-BLOCK = 8
-
-
 @njit(cache=True, error_model="numpy")
 def fv_step_fused(c, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0, Wx1, wt, Kx, Ky,
                   invv, periodic, order, lim, dt, stages, sx, sy, fb, dqx, fy, frow):
     """:func:`fv_step` (forward Euler or SSPRK(s,2)) as one sweep over the rows.
 
     The stages run as a wavefront: stage ``s`` steps rows ``i - 2 s`` (:func:`_fv_rows`,
-    :data:`BLOCK` rows a call) right after stage ``s - 1`` has produced the rows they read,
-    and hands its rows to stage ``s + 1`` through ``rings[s]`` (:data:`RING` rows), so the
-    face data are read from memory once per step and the intermediate stages never leave the
-    cache. ``sy``, ``dqx``, ``fy`` hold two
-    rows per stage ``(stages, 2, nx)``; ``rings`` is ``(stages - 1, RING, nx)``. Returns
+    half a ring's rows a call) right after stage ``s - 1`` has produced the rows they read,
+    and hands its rows to stage ``s + 1`` through ``rings[s]``, so the face data are read from
+    memory once per step and the intermediate stages never leave the cache. ``sy``, ``dqx``,
+    ``fy`` hold two rows per stage ``(stages, 2, nx)``; ``rings`` is ``(stages - 1, R, nx)``,
+    ``R`` a power of two (``finite_volume.ring_rows``). Returns
     ``(max |c_new - c_old| / dt, min c_new, max c_new)`` over material cells (1/s, 1, 1).
     """
     ny, nx = c.shape
@@ -441,18 +433,19 @@ def _sweep(c0, c, r0, r1, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0,
     (S - 1 - s)`` (the MUSCL stencil reaches two rows): it steps those and one more below (the
     slopes of the first face). Returns ``(max |c_new - c_old|, min, max c_new)`` there."""
     ny, nx = c.shape
-    h, m, a = dt / (stages - 1), RING - 1, 1.0 / stages
+    h, m, a = dt / (stages - 1), rings.shape[1] - 1, 1.0 / stages
+    block = rings.shape[1] // 2
     rate, lo, hi = 0.0, np.inf, -np.inf
     top = stages - 1
     it0 = max(r0 - 2 * top - 1, 0)
     it1 = min(r1 + 2 * top, ny) + 2 * top
-    for it in range(it0, it1 + 1, BLOCK):
+    for it in range(it0, it1 + 1, block):
         for s in range(stages):
             a0 = max(r0 - 2 * (top - s), 0)
             b0 = min(r1 + 2 * (top - s), ny)
-            # this block's steps of stage s: it - 2 s .. it + BLOCK - 1 - 2 s, within its rows
+            # this block's steps of stage s: it - 2 s .. it + block - 1 - 2 s, within its rows
             i0 = max(it - 2 * s, a0 - 1, 0)
-            i1 = min(min(it + BLOCK - 1, it1) - 2 * s, b0)
+            i1 = min(min(it + block - 1, it1) - 2 * s, b0)
             if i1 < i0:
                 continue
             cin = c0 if s == 0 else rings[s - 1]
