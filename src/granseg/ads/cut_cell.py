@@ -32,6 +32,8 @@ class HostCache:
         #: work arrays of the compiled :func:`merge_thin` (its masks: half-full, thin) and of
         #: the compiled :func:`redistribute`
         self.work = self.sweep_work = None
+        #: the mask array ``idx`` was last checked against (None once that array is rewritten)
+        self.checked = None
 
     def __call__(self, half: np.ndarray) -> np.ndarray:
         from scipy.ndimage import distance_transform_edt
@@ -40,6 +42,7 @@ class HostCache:
                 or not moving_kernels.same_mask(half, self.key)):
             self.idx = distance_transform_edt(~half, return_indices=True)[1]
             self.key = half.copy()
+        self.checked = half
         return self.idx
 
 
@@ -96,6 +99,7 @@ def _merge_thin_compiled(q, m, active, mfloor, V, thin, hosts) -> float:
                           np.empty(n), np.empty(n, np.int64), np.empty(n))
     half, thin_c, qs, ms, count, moved = w
     any_thin, any_half = moving_kernels.thin_cells(m, active, mfloor, V, thin, half, thin_c)
+    hosts.checked = None  # half was rewritten
     if not any_thin or not any_half:
         return 0.0
     hi, hj = hosts(half)
@@ -113,7 +117,10 @@ def _redistribute_compiled(q, m, active, mfloor, V, sweeps, hosts, half=None) ->
         V = mfloor * 1e12 if V is None else V
         half = active & (m >= 0.5 * V)
     half_any = bool(half.any())
-    hi, hj = hosts(half) if half_any else (np.zeros(q.shape, np.int64),) * 2
+    if not half_any:
+        hi, hj = (np.zeros(q.shape, np.int64),) * 2
+    else:  # the merging of this step checked this very mask already (it moved fines only)
+        hi, hj = hosts.idx if hosts.checked is half else hosts(half)
     if hosts.sweep_work is None or hosts.sweep_work[1].size != q.size:
         hosts.sweep_work = (np.empty((3, q.size)), np.empty(q.size))
     bad, buf = hosts.sweep_work
