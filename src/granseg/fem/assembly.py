@@ -27,13 +27,22 @@ from skfem.element.discrete_field import DiscreteField
 BLOCK_VALUES = 50_000
 
 
-def _stack(fields, role: str) -> list[tuple]:
-    """The basis functions ``fields`` (each a tuple of DiscreteFields with arrays
+def _stack(basis, role: str) -> list[tuple]:
+    """The basis functions of ``basis`` (each a tuple of DiscreteFields with arrays
     ``(..., nelems, nqp)``) as one tuple of arrays (value, grad, ...; None where absent) per
     field component, with the function index on extra axes before the element axis:
     ``(..., nb, nelems, nqp)`` for the test functions of a linear form (``role="linear"``),
     ``(..., nb, 1, nelems, nqp)`` for the trial and ``(..., 1, nb, nelems, nqp)`` for the test
-    functions of a bilinear form (``"trial"``, ``"test"``)."""
+    functions of a bilinear form (``"trial"``, ``"test"``). Kept on the basis: its functions
+    do not change, and a Newton solve assembles several forms on it per iteration."""
+    cache = basis.__dict__.setdefault("_granseg_stacked", {})
+    if role not in cache:
+        cache[role] = _stacked(basis.basis, role)
+    return cache[role]
+
+
+def _stacked(fields, role: str) -> list[tuple]:
+    """:func:`_stack` of the basis functions ``fields``."""
     expand = {"linear": None, "trial": -3, "test": -4}[role]
 
     def one(arrays):
@@ -71,7 +80,7 @@ class BilinearForm(_SkBilinearForm):
         rows = np.tile(np.asarray(vbasis.element_dofs, np.int32), (nu, 1)).ravel()
         cols = np.repeat(np.asarray(ubasis.element_dofs, np.int32), nv, axis=0).ravel()
         data = np.zeros((nu, nv, nt), dtype=self.dtype)
-        v, u = _fields(_stack(vbasis.basis, "test")), _stack(ubasis.basis, "trial")
+        v, u = _fields(_stack(vbasis, "test")), _stack(ubasis, "trial")
         step = max(1, BLOCK_VALUES // max(1, nv * dx.size))
         for j0 in range(0, nu, step):
             nj = min(step, nu - j0)
@@ -91,6 +100,6 @@ class LinearForm(_SkLinearForm):
         w = FormExtraParams({**vbasis.default_parameters(),
                              **self._normalize_asm_kwargs(kwargs, ubasis)})
         rows = np.asarray(vbasis.element_dofs, np.int32).ravel()
-        f = self.form(*_fields(_stack(vbasis.basis, "linear")), w)
+        f = self.form(*_fields(_stack(vbasis, "linear")), w)
         data = np.sum(np.broadcast_to(f, (nv,) + dx.shape) * dx, axis=-1)
         return np.array([rows]), data.ravel().astype(self.dtype, copy=False), (vbasis.N,), (nv,)
