@@ -17,7 +17,6 @@ from test_hopper_ads_solver import _march_both, funnel_vessel
 
 import granseg.ads as ads
 from granseg import io as gio
-from granseg.ads import fv_kernels
 from granseg.ads import problem as prob_mod
 from granseg.ads import solver as ads_solver
 from granseg.ads import verification as v
@@ -180,7 +179,7 @@ def test_moving_material_discharge_with_x_face_percolation_conserves_and_stays_b
     assert not np.allclose(f, paper, equal_nan=True)
 
 
-def test_fused_step_with_x_face_percolation_is_the_reference_step_bit_for_bit():
+def test_fused_step_with_x_face_percolation_is_the_reference_step_bit_for_bit(reference_step):
     flow = ads_solver.as_flow(analytic.lens_drum(radius=0.075, delta0=0.0148, omega=0.75,
                                                  nx=40, ny=40))
     problem, _ = build_problem(flow, D=1e-5, S=5e-4, shear="dvx_dy", threshold=0.5,
@@ -196,15 +195,14 @@ def test_fused_step_with_x_face_percolation_is_the_reference_step_bit_for_bit():
         rng = np.random.default_rng(3)
         a = np.where(problem.active, rng.uniform(0.05, 0.95, problem.active.shape), 0.0)
         b = a.copy()
-        work = [np.empty(a.shape) for _ in range(3)]
         dt = 0.9 * st.dt_limit
         for k in range(12):
             t = 0.1 + k * dt
             tm = t + 0.5 * dt
-            rb = fv_kernels.fv_step(b, st.invm, st.act, problem.at(problem.Fx, tm), st.Kx,
-                                    problem.at(st.Wx, tm), problem.at(problem.Fy, tm), st.Ky,
-                                    problem.at(st.Wy, tm), st.no_sink, False,
-                                    st.scheme.order, st.scheme.lim, dt, st.scheme.stages, *work)
+            rb = reference_step(b, st.invm, st.act, problem.at(problem.Fx, tm), st.Kx,
+                                problem.at(st.Wx, tm), problem.at(problem.Fy, tm), st.Ky,
+                                problem.at(st.Wy, tm), st.no_sink, False, st.scheme.order,
+                                st.scheme.lim, dt, st.scheme.stages)
             ra = st.step(a, t, dt)
             assert ra == rb
         assert np.array_equal(a, b)

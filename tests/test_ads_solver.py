@@ -285,18 +285,99 @@ def _set_ring(st, rows):
         st.rings = np.zeros((st.rings.shape[0], rows, st.rings.shape[2]))
 
 
+def _rhs_per_face(c, act, Fx, Kx, Wx, Fy, Ky, Wy, sink, periodic, order, lim):
+    """fv_kernels.fv_rhs as a plain loop over the faces (the form it replaced): each face adds
+    its flux to one cell and takes it from the other, x-faces first, in order; faces with
+    F = K = W = 0 are skipped; a MUSCL face value uses its cell's limited slope where the cell
+    beyond it is material."""
+    from granseg.ads import fv_kernels
+
+    limit = fv_kernels._limit.py_func
+    ny, nx = c.shape
+    dq = -sink * c if sink.shape[0] == ny else np.zeros((ny, nx))
+    for i in range(ny):
+        for jf in range(0 if periodic else 1, nx):
+            F, K = Fx[i, jf], Kx[i, jf]
+            Wv = Wx[i, jf] if Wx.shape[0] == ny else 0.0
+            if F == 0.0 and K == 0.0 and Wv == 0.0:
+                continue
+            l, r = (jf - 1) % nx, jf
+            cl, cr = c[i, l], c[i, r]
+            clf, crf = cl, cr
+            if order == 2:
+                ll, rr = l - 1, r + 1
+                if periodic or ll >= 0:
+                    if act[i, ll % nx]:
+                        clf = cl + 0.5 * limit(cl - c[i, ll % nx], cr - cl, lim)
+                if periodic or rr < nx:
+                    if act[i, rr % nx]:
+                        crf = cr - 0.5 * limit(c[i, rr % nx] - cr, cr - cl, lim)
+            flux = F * (clf if F > 0.0 else crf) - K * (cr - cl)
+            if Wv != 0.0:
+                flux = flux + (Wv * clf * (1.0 - crf) if Wv > 0.0 else Wv * crf * (1.0 - clf))
+            dq[i, l] -= flux
+            dq[i, r] += flux
+    for i in range(1, ny):
+        b = i - 1
+        for j in range(nx):
+            F, K, W = Fy[i, j], Ky[i, j], Wy[i, j]
+            if F == 0.0 and K == 0.0 and W == 0.0:
+                continue
+            cb, ca = c[b, j], c[i, j]
+            cbf, caf = cb, ca
+            if order == 2 and b >= 1 and act[b - 1, j]:
+                cbf = cb + 0.5 * limit(cb - c[b - 1, j], ca - cb, lim)
+            if order == 2 and i + 1 < ny and act[i + 1, j]:
+                caf = ca - 0.5 * limit(ca - cb, c[i + 1, j] - ca, lim)
+            perc = W * caf * (1.0 - cbf) if W > 0.0 else 0.0
+            flux = F * (cbf if F > 0.0 else caf) - K * (ca - cb) - perc
+            dq[b, j] -= flux
+            dq[i, j] += flux
+    return dq
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_fv_rhs_is_the_per_face_loop_bit_for_bit(seed):
+    """fv_kernels.fv_rhs (rows of face values, select instead of branch) gives the bits of the
+    per-face loop on random small grids: masks with open faces to non-material cells (as the
+    moving-material step has), zero faces, signed zeros, both orders and every limiter,
+    periodic rows, x-face percolation and sinks."""
+    from granseg.ads import fv_kernels
+
+    rng = np.random.default_rng(seed)
+    for _ in range(40):
+        ny, nx = (int(n) for n in rng.integers(1, 8, 2))
+        periodic, order, lim = bool(rng.integers(2)), int(rng.integers(1, 3)), int(rng.integers(3))
+
+        def field(shape, zeros=0.3):
+            a = rng.normal(size=shape)
+            return np.where(rng.random(shape) < zeros, 0.0, a)
+
+        act = (rng.random((ny, nx)) < 0.7).astype(np.uint8)
+        c = rng.random((ny, nx))
+        c = np.select([rng.random(c.shape) < p for p in (0.1, 0.1, 0.1)], [0.0, -0.0, 1.0], c)
+        Fx, Fy = field((ny, nx + 1)), field((ny + 1, nx))
+        Kx, Ky = np.abs(field((ny, nx + 1))), np.abs(field((ny + 1, nx)))
+        Wy = field((ny + 1, nx))
+        Wx = field((ny, nx + 1)) if rng.integers(2) else np.zeros((0, 0))
+        sink = np.abs(field((ny, nx), 0.7)) if rng.integers(2) else np.zeros((0, 0))
+        args = (c, act, Fx, Kx, Wx, Fy, Ky, Wy, sink, periodic, order, lim)
+        dq = np.full((ny, nx), np.nan)
+        fv_kernels.fv_rhs(*args, dq)
+        assert dq.tobytes() == _rhs_per_face(*args).tobytes(), (ny, nx, periodic, order, lim)
+
+
 @pytest.mark.parametrize("scheme, case", [
     ("muscl-vanleer", "drum"), ("muscl-vanleer-rk2", "drum"), ("muscl-minmod", "axisymmetric"),
     ("upwind", "periodic"), ("muscl-vanleer", "periodic"), ("muscl-vanleer", "d-field"),
     ("muscl-vanleer", "two-samples"),
 ])
 @pytest.mark.parametrize("ring", [None, 8])
-def test_fused_step_is_the_reference_step_bit_for_bit(scheme, case, ring):
+def test_fused_step_is_the_reference_step_bit_for_bit(scheme, case, ring, reference_step):
     """The fused, wavefront kernel (fv_kernels.fv_step_fused) gives the same bits as the
-    reference kernel fv_kernels.fv_step (fv_rhs per stage) with the interpolated coefficients,
+    reference step (conftest: fv_rhs per stage) with the interpolated coefficients,
     with its default rings (the test grids fit in one block of rows) and with rings of 8 rows
     (blocks of 4 rows: the wavefront across blocks)."""
-    from granseg.ads import fv_kernels
     from granseg.ads.finite_volume import FVStepper
 
     problem = _fused_case(case)
@@ -305,15 +386,14 @@ def test_fused_step_is_the_reference_step_bit_for_bit(scheme, case, ring):
     rng = np.random.default_rng(3)
     a = np.where(problem.active, rng.uniform(0.05, 0.95, problem.active.shape), 0.0)
     b = a.copy()
-    work = [np.empty(a.shape) for _ in range(3)]
     dt = 0.9 * st.dt_limit
     for k in range(12):
         t = 0.1 + k * dt
         tm = t + 0.5 * dt
-        rb = fv_kernels.fv_step(b, st.invm, st.act, problem.at(problem.Fx, tm), st.Kx,
-                                st.no_wx, problem.at(problem.Fy, tm), st.Ky, problem.at(st.Wy, tm),
-                                st.no_sink, problem.grid.periodic_x, st.scheme.order,
-                                st.scheme.lim, dt, st.scheme.stages, *work)
+        rb = reference_step(b, st.invm, st.act, problem.at(problem.Fx, tm), st.Kx, st.no_wx,
+                            problem.at(problem.Fy, tm), st.Ky, problem.at(st.Wy, tm), st.no_sink,
+                            problem.grid.periodic_x, st.scheme.order, st.scheme.lim, dt,
+                            st.scheme.stages)
         ra = st.step(a, t, dt)
         assert ra == rb
     assert np.array_equal(a, b)

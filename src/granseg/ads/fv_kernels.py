@@ -12,10 +12,10 @@ with ``c_face`` the upwind value (first order) or it plus half a limited slope (
 x-face percolation (signed ``Wx``, ``shear_normal`` direction only; an empty ``(0, 0)`` array
 means none) moves fines from the donor (left if ``Wx > 0``) to the receiver with the same face
 values. Steady-field steps run in :func:`fv_step_fused` (all stages in one wavefront sweep over
-the rows, :func:`_fv_rows`; in row tiles on threads, :func:`fv_step_tiled`); :func:`fv_rhs` and
-:func:`fv_step` are the plain reference they agree with bit for bit (tested), and
-:func:`fv_rhs` serves the moving-material step :func:`fv_step_variable` (its loops are in
-:mod:`granseg.ads.moving_kernels`) and the implicit steady solver.
+the rows, :func:`_fv_rows`; in row tiles on threads, :func:`fv_step_tiled`); they agree bit for
+bit with stages of :func:`fv_rhs` (tested), which serves the moving-material step
+:func:`fv_step_variable` (its other loops are in :mod:`granseg.ads.moving_kernels`) and the
+implicit steady solver.
 
 Every compiled function here calls only compiled functions of this module: numba's cache
 (``cache=True``) checks the source file of the function it compiled, not of its callees, so
@@ -87,119 +87,106 @@ def _xperc(clf, crf, W):
     return W * clf * (1.0 - crf) if W > 0.0 else W * crf * (1.0 - clf)
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _half_slopes(out, c, i0, j0, i1, j1, i2, j2, n, lim):
+    """``out[k] = limit(c[i1, j1 + k] - c[i0, j0 + k], c[i2, j2 + k] - c[i1, j1 + k]) / 2`` for
+    ``k < n``, one loop per limiter (see :func:`_slopes`)."""
+    if lim == 0:
+        for k in range(n):
+            out[k] = 0.5 * _vanleer(c[i1, j1 + k] - c[i0, j0 + k], c[i2, j2 + k] - c[i1, j1 + k])
+    elif lim == 1:
+        for k in range(n):
+            out[k] = 0.5 * _minmod(c[i1, j1 + k] - c[i0, j0 + k], c[i2, j2 + k] - c[i1, j1 + k])
+    else:
+        for k in range(n):
+            out[k] = 0.5 * _mc(c[i1, j1 + k] - c[i0, j0 + k], c[i2, j2 + k] - c[i1, j1 + k])
+
+
 @njit(cache=True, error_model="numpy")
 def fv_rhs(c, act, Fx, Kx, Wx, Fy, Ky, Wy, sink, periodic, order, lim, dq):
     """Rate of change of fines volume per cell, ``dq`` (volume/s), for concentration ``c``.
 
     ``sink`` (ny, nx) is the bulk volume outflow rate of outlet cells (zero elsewhere); it removes
-    fines at rate ``sink * c``. A ``(0, 0)`` array means no sink.
+    fines at rate ``sink * c``. A ``(0, 0)`` array means no sink. A face with ``F = K = W = 0``
+    adds nothing. A MUSCL face value takes the limited slope of its cell where the cell beyond
+    it (across the cell from the face) is material. Row by row: the face values of a row, its
+    x-face fluxes, then the y-face below it; each cell sums its fluxes left, right, bottom, top
+    (on a periodic row the last cell right before left), as a loop over the x-faces and then
+    the y-faces would: the per-face loop of the tests, to the last bit. Inner loops select
+    instead of branching, so they vectorise.
     """
     ny, nx = c.shape
-    if sink.shape[0] == ny:
-        for i in range(ny):
-            for j in range(nx):
-                dq[i, j] = -sink[i, j] * c[i, j]
-    else:  # no outlet: an empty (0, 0) sink array
-        dq[:, :] = 0.0
-    j0 = 0 if periodic else 1
+    mus = order == 2
+    hass = sink.shape[0] == ny
     hasx = Wx.shape[0] == ny
-    for i in range(ny):
-        for jf in range(j0, nx):
-            F = Fx[i, jf]
-            K = Kx[i, jf]
-            Wv = Wx[i, jf] if hasx else 0.0
-            if F == 0.0 and K == 0.0 and Wv == 0.0:
-                continue
-            l = jf - 1 if jf > 0 else nx - 1
-            r = jf
-            cl = c[i, l]
-            cr = c[i, r]
-            # face values of the left and the right cell (the limiter is symmetric in its
-            # arguments: the same values serve both fluxes); the upwind one only without Wx
-            clf = cl
-            crf = cr
-            up = F > 0.0
-            if order == 2:
-                if up or Wv != 0.0:
-                    ll = l - 1 if l > 0 else (nx - 1 if periodic else -1)
-                    if ll >= 0 and act[i, ll]:
-                        clf = cl + 0.5 * _limit(cl - c[i, ll], cr - cl, lim)
-                if not up or Wv != 0.0:
-                    rr = r + 1 if r + 1 < nx else (0 if periodic else -1)
-                    if rr >= 0 and act[i, rr]:
-                        crf = cr - 0.5 * _limit(c[i, rr] - cr, cr - cl, lim)
-            cf = clf if up else crf
-            flux = F * cf - K * (cr - cl)
-            if Wv != 0.0:
-                # percolation from the donor's to the receiver's face value (y-faces transposed)
-                flux = flux + _xperc(clf, crf, Wv)
-            dq[i, l] -= flux
-            dq[i, r] += flux
-    for i in range(1, ny):
-        b = i - 1
-        for j in range(nx):
-            F = Fy[i, j]
-            K = Ky[i, j]
-            W = Wy[i, j]
-            if F == 0.0 and K == 0.0 and W == 0.0:
-                continue
-            cb = c[b, j]
-            ca = c[i, j]
-            # face values of the cells below and above (the limiters are symmetric in their
-            # arguments, so the same values serve the advective and the percolation flux)
-            cbf = cb
-            caf = ca
-            if order == 2:
-                if (F > 0.0 or W > 0.0) and b >= 1 and act[b - 1, j]:
-                    cbf = cb + 0.5 * _limit(cb - c[b - 1, j], ca - cb, lim)
-                if (F < 0.0 or W > 0.0) and i + 1 < ny and act[i + 1, j]:
-                    caf = ca - 0.5 * _limit(ca - cb, c[i + 1, j] - ca, lim)
-            cf = cbf if F > 0.0 else caf
-            perc = W * caf * (1.0 - cbf) if W > 0.0 else 0.0
-            flux = F * cf - K * (ca - cb) - perc
-            dq[b, j] -= flux
-            dq[i, j] += flux
-
-
-@njit(cache=True, error_model="numpy")
-def fv_step(c, invm, act, Fx, Kx, Wx, Fy, Ky, Wy, sink, periodic, order, lim, dt, stages, c1,
-            dq, c0):
-    """Advance ``c`` in place by one step for a fixed material volume ``m = 1 / invm`` per cell.
-
-    ``stages == 1``: forward Euler. ``stages = s >= 2``: the optimal s-stage, second-order
-    strong-stability-preserving Runge-Kutta method SSPRK(s,2) (Spiteri & Ruuth 2002, SIAM J.
-    Numer. Anal. 40, 469; s = 2 is Shu & Osher's Heun form): s - 1 forward-Euler substeps of
-    ``dt/(s-1)``, then ``c = c0/s + (s-1)/s * (w + dt/(s-1) L(w))``. Its SSP coefficient is s - 1,
-    so it is bounded for ``dt <= (s - 1) dt_FE``. Returns ``max |c_new - c_old| / dt`` (1/s).
-    """
-    ny, nx = c.shape
-    h = dt if stages == 1 else dt / (stages - 1)
+    cl = np.empty(nx)  # value of each cell as the left cell of its right face
+    cr = np.empty(nx)  # ... as the right cell of its left face
+    cb = np.empty((2, nx))  # ... as the cell below its top face (rows i - 1, i by parity)
+    ca = np.empty(nx)  # ... as the cell above its bottom face
+    hs = np.empty(nx)  # half the limited slopes of a row
+    fx = np.zeros(nx + 1)  # x-face fluxes of a row
+    ox = np.zeros(nx + 1, np.bool_)  # x-faces that carry a flux
+    j0 = 0 if periodic else 1
     for i in range(ny):
         for j in range(nx):
-            c0[i, j] = c[i, j]
-            c1[i, j] = c[i, j]
-    for _ in range(max(stages - 1, 1)):
-        fv_rhs(c1, act, Fx, Kx, Wx, Fy, Ky, Wy, sink, periodic, order, lim, dq)
-        for i in range(ny):
+            cl[j] = cr[j] = c[i, j]
+        if mus:
+            _half_slopes(hs, c, i, 0, i, 1, i, 2, nx - 2, lim)
+            for j in range(1, nx - 1):
+                cl[j] = c[i, j] + hs[j - 1] if act[i, j - 1] else c[i, j]
+                cr[j] = c[i, j] - hs[j - 1] if act[i, j + 1] else c[i, j]
+            if periodic:
+                for j in (0, nx - 1):
+                    jm = j - 1 if j > 0 else nx - 1
+                    jp = j + 1 if j < nx - 1 else 0
+                    s = 0.5 * _limit(c[i, j] - c[i, jm], c[i, jp] - c[i, j], lim)
+                    cl[j] = c[i, j] + s if act[i, jm] else c[i, j]
+                    cr[j] = c[i, j] - s if act[i, jp] else c[i, j]
+        # face jf between cells jf - 1 and jf (face 0: nx - 1 and 0), from the face values of
+        # both (the limiters are symmetric: one slope serves a cell on either side)
+        if hasx:
+            for jf in range(j0, nx):
+                l = jf - 1 if jf > 0 else nx - 1
+                F, K, Wv = Fx[i, jf], Kx[i, jf], Wx[i, jf]
+                flux = F * (cl[l] if F > 0.0 else cr[jf]) - K * (c[i, jf] - c[i, l])
+                fx[jf] = flux + _xperc(cl[l], cr[jf], Wv) if Wv != 0.0 else flux
+                ox[jf] = not (F == 0.0 and K == 0.0 and Wv == 0.0)
+        else:
+            for jf in range(1, nx):
+                F, K = Fx[i, jf], Kx[i, jf]
+                fx[jf] = F * (cl[jf - 1] if F > 0.0 else cr[jf]) - K * (c[i, jf] - c[i, jf - 1])
+                ox[jf] = not (F == 0.0 and K == 0.0)
+            if periodic:
+                F, K = Fx[i, 0], Kx[i, 0]
+                fx[0] = F * (cl[nx - 1] if F > 0.0 else cr[0]) - K * (c[i, 0] - c[i, nx - 1])
+                ox[0] = not (F == 0.0 and K == 0.0)
+        fx[nx], ox[nx] = fx[0], ox[0] and periodic
+        last = nx - 1 if periodic else nx
+        for j in range(last):
+            d = -sink[i, j] * c[i, j] if hass else 0.0
+            d = d + fx[j] if ox[j] else d
+            dq[i, j] = d - fx[j + 1] if ox[j + 1] else d
+        if periodic:  # its right face is face 0, the first of the row
+            d = -sink[i, nx - 1] * c[i, nx - 1] if hass else 0.0
+            d = d - fx[0] if ox[0] else d
+            dq[i, nx - 1] = d + fx[nx - 1] if ox[nx - 1] else d
+        r = i & 1
+        for j in range(nx):
+            cb[r, j] = ca[j] = c[i, j]
+        if mus and 1 <= i < ny - 1:
+            _half_slopes(hs, c, i - 1, 0, i, 0, i + 1, 0, nx, lim)
             for j in range(nx):
-                if act[i, j]:
-                    c1[i, j] += h * dq[i, j] * invm[i, j]
-    if stages >= 2:
-        fv_rhs(c1, act, Fx, Kx, Wx, Fy, Ky, Wy, sink, periodic, order, lim, dq)
-    a = 1.0 / stages
-    rate = 0.0
-    for i in range(ny):
-        for j in range(nx):
-            if act[i, j]:
-                if stages >= 2:
-                    new = a * c0[i, j] + (1.0 - a) * (c1[i, j] + h * dq[i, j] * invm[i, j])
-                else:
-                    new = c1[i, j]
-                d = abs(new - c0[i, j])
-                if not d <= rate:  # also catches NaN
-                    rate = d
-                c[i, j] = new
-    return rate / dt
+                cb[r, j] = c[i, j] + hs[j] if act[i - 1, j] else c[i, j]
+                ca[j] = c[i, j] - hs[j] if act[i + 1, j] else c[i, j]
+        if i >= 1:  # y-face i between rows i - 1 (below) and i (above)
+            for j in range(nx):
+                F, K, W = Fy[i, j], Ky[i, j], Wy[i, j]
+                bf = cb[1 - r, j]
+                perc = W * ca[j] * (1.0 - bf) if W > 0.0 else 0.0
+                flux = F * (bf if F > 0.0 else ca[j]) - K * (c[i, j] - c[i - 1, j]) - perc
+                o = not (F == 0.0 and K == 0.0 and W == 0.0)
+                dq[i - 1, j] = dq[i - 1, j] - flux if o else dq[i - 1, j]
+                dq[i, j] = dq[i, j] + flux if o else dq[i, j]
 
 
 @njit(cache=True, error_model="numpy")
@@ -287,7 +274,7 @@ def _fv_rows(i0, i1, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1
     stage's rows to the next row step; ``sx``, ``fb`` (nx + 1) are scratch (``sx`` zero for
     ``order = 1``). ``Wx0``, ``Wx1``: x-face percolation, ``(0, 0)`` for none. A cell's fluxes
     are summed left, right, bottom, top with the arithmetic of :func:`fv_rhs` and
-    :func:`fv_step`: the same result to the last bit. Inner loops run over whole rows from a
+    :func:`fv_rhs`: the same result to the last bit. Inner loops run over whole rows from a
     constant start (no wrap-around checks) and select instead of branching, so they vectorise;
     they index the 2-D arrays, as a row view costs two atomic reference counts.
     """
@@ -402,7 +389,11 @@ def _fv_rows(i0, i1, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1
 @njit(cache=True, error_model="numpy")
 def fv_step_fused(c, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0, Wx1, wt, Kx, Ky,
                   invv, periodic, order, lim, dt, stages, sx, sy, fb, dqx, fy, frow):
-    """:func:`fv_step` (forward Euler or SSPRK(s,2)) as one sweep over the rows.
+    """Advance ``c`` in place by one step of forward Euler (``stages = 1``) or of the optimal
+    s-stage, second-order strong-stability-preserving Runge-Kutta method SSPRK(s,2) (Spiteri &
+    Ruuth 2002, SIAM J. Numer. Anal. 40, 469; s = 2 is Shu & Osher's Heun form): s - 1
+    forward-Euler substeps of ``dt/(s-1)``, then ``c = c0/s + (s-1)/s * (w + dt/(s-1) L(w))``,
+    bounded for ``dt <= (s - 1) dt_FE``; in one sweep over the rows.
 
     The stages run as a wavefront: stage ``s`` steps rows ``i - 2 s`` (:func:`_fv_rows`,
     half a ring's rows a call) right after stage ``s - 1`` has produced the rows they read,
