@@ -126,10 +126,13 @@ def _redistribute_compiled(q, m, active, mfloor, V, sweeps, hosts, half=None) ->
     bad, buf = hosts.sweep_work
     moved = 0.0
     for _ in range(sweeps):
-        n = moving_kernels.redistribute_sweep(q, m, active, mfloor, half_any, hi, hj, bad, buf)
+        n, clean = moving_kernels.redistribute_sweep(q, m, active, mfloor, half_any, hi, hj,
+                                                     bad, buf)
         if n == 0:
             break
         moved += float(buf[:n].sum())  # NumPy's pairwise sum, as in the NumPy form
+        if clean:  # the next sweep would find nothing to move
+            break
     return moved
 
 

@@ -195,7 +195,8 @@ def redistribute_sweep(q, m, active, mfloor, half_any, hi, hj, bad, moved):
     4-neighbour, first in the order right, left, up, down), all cells giving before any
     receives. ``half_any``: whether any cell is half full (else no host). ``bad`` (3, n) is
     scratch; ``moved[:k]`` receives ``|excess moved|`` of the k offenders (0 for one without a
-    host); returns k (0: nothing to do)."""
+    host); returns k (0: nothing to do) and whether every cell is now in bounds, so that the
+    next sweep would return 0: only the k offenders and their hosts have changed."""
     ny, nx = q.shape
     n = 0
     for i in range(ny):
@@ -231,4 +232,11 @@ def redistribute_sweep(q, m, active, mfloor, half_any, hi, hj, bad, moved):
             t = int(bad[1, k])
             a = t // nx
             q[a, t - a * nx] += bad[2, k]
-    return n
+    clean = True
+    for k in range(n):
+        for c in (int(bad[0, k]), int(bad[1, k])):
+            if c >= 0:
+                i = c // nx
+                j = c - i * nx
+                clean = clean and not _excess(q[i, j], m[i, j], mfloor[i, j])[1]
+    return n, clean
