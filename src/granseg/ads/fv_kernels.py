@@ -205,12 +205,10 @@ def fv_step_variable(q, m, act, Fx0, Fy0, Fx1, Fy1, sink0, sink1, Kx, Ky, Wy0, W
     discharged (bulk, fines) volumes.
     """
     ny, nx = q.shape
-    out_m = 0.0
-    out_q = 0.0
     for i in range(ny):
         for j in range(nx):
-            if m[i, j] > mfloor[i, j]:
-                c[i, j] = min(max(q[i, j] / m[i, j], 0.0), 1.0)
+            ok = m[i, j] > mfloor[i, j]
+            c[i, j] = min(max(q[i, j] / m[i, j], 0.0), 1.0) if ok else c[i, j]
     fv_rhs(c, act, Fx0, Kx, Wx0, Fy0, Ky, Wy0, sink0, periodic, order, lim, dq)
     for i in range(ny):
         for j in range(nx):
@@ -218,18 +216,28 @@ def fv_step_variable(q, m, act, Fx0, Fy0, Fx1, Fy1, sink0, sink1, Kx, Ky, Wy0, W
             div = Fx0[i, j + 1] - Fx0[i, j] + Fy0[i + 1, j] - Fy0[i, j]
             q1[i, j] = q[i, j] + dt * dq[i, j]
             m1[i, j] = m[i, j] - dt * (div + sink0[i, j])
-            c1[i, j] = (min(max(q1[i, j] / m1[i, j], 0.0), 1.0) if m1[i, j] > mfloor[i, j]
-                        else c[i, j])
-            out_m += 0.5 * dt * sink0[i, j]
-            out_q += 0.5 * dt * sink0[i, j] * c[i, j]
+            ok = m1[i, j] > mfloor[i, j]
+            c1[i, j] = min(max(q1[i, j] / m1[i, j], 0.0), 1.0) if ok else c[i, j]
     fv_rhs(c1, act, Fx1, Kx, Wx1, Fy1, Ky, Wy1, sink1, periodic, order, lim, dq)
     for i in range(ny):
         for j in range(nx):
             div = Fx1[i, j + 1] - Fx1[i, j] + Fy1[i + 1, j] - Fy1[i, j]
             q[i, j] = 0.5 * q[i, j] + 0.5 * (q1[i, j] + dt * dq[i, j])
             m[i, j] = 0.5 * m[i, j] + 0.5 * (m1[i, j] - dt * (div + sink1[i, j]))
-            out_m += 0.5 * dt * sink1[i, j]
-            out_q += 0.5 * dt * sink1[i, j] * c1[i, j]
+    # the discharged volumes, over the cells in order, stage after stage, apart from the loops
+    # above so that those vectorise (a cell without outflow would add a zero: no change)
+    out_m = 0.0
+    out_q = 0.0
+    for i in range(ny):
+        for j in range(nx):
+            if sink0[i, j] != 0.0:
+                out_m += 0.5 * dt * sink0[i, j]
+                out_q += 0.5 * dt * sink0[i, j] * c[i, j]
+    for i in range(ny):
+        for j in range(nx):
+            if sink1[i, j] != 0.0:
+                out_m += 0.5 * dt * sink1[i, j]
+                out_q += 0.5 * dt * sink1[i, j] * c1[i, j]
     return out_m, out_q
 
 
