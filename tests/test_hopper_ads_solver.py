@@ -68,6 +68,31 @@ def test_redistribute_restores_bounds_and_keeps_totals():
     assert np.all(q >= -1e-15) and np.all(q <= m * (1 + 1e-14))
 
 
+@pytest.mark.parametrize("seed", range(4))
+def test_compiled_merge_pools_in_the_numpy_forms_order(seed):
+    """The compiled thin-cell merging (HostCache) gives the bits of the NumPy form
+    (np.bincount over the members in C order) on random fills where several thin cells share
+    a host, hosts come before, between and after their thin cells in C order, and thin cells
+    of different groups interleave: the group sums and the moved volume depend on that order."""
+    from granseg.ads.cut_cell import HostCache, merge_thin
+
+    rng = np.random.default_rng(seed)
+    for _ in range(30):
+        shape = tuple(int(n) for n in rng.integers(3, 12, 2))
+        V = rng.uniform(0.5, 2.0, shape)
+        fill = np.select([rng.random(shape) < p for p in (0.3, 0.15)],
+                         [rng.uniform(1e-6, 0.1, shape), rng.uniform(0.5, 1.0, shape)],
+                         rng.uniform(0.1, 0.5, shape))
+        m = fill * V
+        q = m * rng.uniform(0.0, 1.0, shape)
+        active = rng.random(shape) < 0.9
+        mfloor = 1e-12 * V
+        a, b = q.copy(), q.copy()
+        ra = merge_thin(a, m, active, mfloor, V)
+        rb = merge_thin(b, m, active, mfloor, V, hosts=HostCache())
+        assert a.tobytes() == b.tobytes() and ra == rb
+
+
 def test_single_snapshot_with_outlet_reports_no_discharge_instead_of_zero():
     flow = funnel_vessel().isel(time=[0])
     ds = ads.solve(flow, diffusivity=1e-8, percolation_length=1e-3, initial_fines=0.2,

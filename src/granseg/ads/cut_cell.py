@@ -95,15 +95,15 @@ def _merge_thin_compiled(q, m, active, mfloor, V, thin, hosts) -> float:
     w = hosts.work
     if w is None or w[0].shape != q.shape:
         n = q.size
-        w = hosts.work = (np.empty(q.shape, bool), np.empty(q.shape, bool), np.empty(n),
-                          np.empty(n), np.empty(n, np.int64), np.empty(n))
-    half, thin_c, qs, ms, count, moved = w
-    any_thin, any_half = moving_kernels.thin_cells(m, active, mfloor, V, thin, half, thin_c)
+        w = hosts.work = (np.empty(q.shape, bool), np.empty(n, np.int64), np.empty(n),
+                          np.empty(n), np.zeros(n, bool), np.empty(n, np.int64), np.empty(n))
+    half, tl, qs, ms, started, group, moved = w
+    nt, any_half = moving_kernels.thin_cells(m, active, mfloor, V, thin, half, tl)
     hosts.checked = None  # half was rewritten
-    if not any_thin or not any_half:
+    if nt == 0 or not any_half:
         return 0.0
     hi, hj = hosts(half)
-    n = moving_kernels.merge_groups(q, m, half, thin_c, hi, hj, qs, ms, count, moved)
+    n = moving_kernels.merge_groups(q, m, tl, nt, hi, hj, qs, ms, started, group, moved)
     return float(moved[:n].sum())  # NumPy's pairwise sum, as in the NumPy form
 
 

@@ -110,53 +110,79 @@ def same_mask(a, b):
 
 
 @njit(cache=True, error_model="numpy")
-def thin_cells(m, active, mfloor, V, thin, half, thin_c):
-    """Masks of :func:`granseg.ads.cut_cell.merge_thin` into ``half`` (material cells at least
-    half full) and ``thin_c`` (``mfloor < m < thin V``); returns ``(any thin, any half)``."""
+def thin_cells(m, active, mfloor, V, thin, half, tl):
+    """The half-full material cells of :func:`granseg.ads.cut_cell.merge_thin` into the mask
+    ``half``, and its thin cells (``mfloor < m < thin V``; flat indices, C order) into
+    ``tl``; returns ``(number of thin cells, any half)``."""
     ny, nx = m.shape
-    any_thin = False
+    nt = 0
     any_half = False
     for i in range(ny):
         for j in range(nx):
             a = active[i, j]
             mm = m[i, j]
             h = a and mm >= 0.5 * V[i, j]
-            t = a and mm > mfloor[i, j] and mm < thin * V[i, j]
             half[i, j] = h
-            thin_c[i, j] = t
-            any_thin |= t
             any_half |= h
-    return any_thin, any_half
+            if a and mm > mfloor[i, j] and mm < thin * V[i, j]:
+                tl[nt] = i * nx + j
+                nt += 1
+    return nt, any_half
 
 
 @njit(cache=True, error_model="numpy")
-def merge_groups(q, m, half, thin_c, hi, hj, qs, ms, count, moved):
-    """Pool each thin cell with its host ``(hi, hj)``, in place (:func:`granseg.ads.cut_cell.
-    merge_thin`): the sums over a group in the order of ``np.bincount`` over the members in
-    C order, the pooled ``q = (sum q / sum m) m`` of every member of a group of two or more.
-    ``moved[:n]`` receives ``|q_new - q_old|`` of the changed members in C order; returns n."""
-    ny, nx = q.shape
-    for k in range(ny * nx):
-        qs[k] = 0.0
-        ms[k] = 0.0
-        count[k] = 0
-    for i in range(ny):
-        for j in range(nx):
-            if thin_c[i, j] or half[i, j]:
-                g = hi[i, j] * nx + hj[i, j] if thin_c[i, j] else i * nx + j
-                qs[g] += q[i, j]
-                ms[g] += m[i, j]
-                count[g] += 1
+def merge_groups(q, m, tl, nt, hi, hj, qs, ms, started, hosts, moved):
+    """Pool each thin cell (``tl[:nt]``, flat, C order) with its host ``(hi, hj)``, in place
+    (:func:`granseg.ads.cut_cell.merge_thin`), bit for bit as ``np.bincount`` over the
+    members of every group in C order: a group is a host and its thin cells, each group's
+    sums in the C order of its members, the pooled ``q = (sum q / sum m) m`` of each member.
+    ``moved[:n]`` receives ``|q_new - q_old|`` of the members in C order; returns n.
+    ``qs``, ``ms`` (per cell), ``started`` (per cell, all False, as left) and ``hosts`` are
+    scratch: only the groups' entries are touched, so the work goes with the thin cells."""
+    nx = q.shape[1]
+    nh = 0
+    for k in range(nt):
+        t = tl[k]
+        g = hi[t // nx, t % nx] * nx + hj[t // nx, t % nx]
+        if not started[g]:
+            started[g] = True
+            hosts[nh] = g
+            nh += 1
+            qs[g] = 0.0
+            ms[g] = 0.0
+    for k in range(nh):
+        started[hosts[k]] = False
+    for k in range(nt):  # the host joins its group's sums where its index falls
+        t = tl[k]
+        g = hi[t // nx, t % nx] * nx + hj[t // nx, t % nx]
+        if not started[g] and g < t:
+            started[g] = True
+            qs[g] += q[g // nx, g % nx]
+            ms[g] += m[g // nx, g % nx]
+        qs[g] += q[t // nx, t % nx]
+        ms[g] += m[t // nx, t % nx]
+    for k in range(nh):
+        g = hosts[k]
+        if not started[g]:  # after all its thin cells
+            qs[g] += q[g // nx, g % nx]
+            ms[g] += m[g // nx, g % nx]
+        started[g] = False
+    hs = np.sort(hosts[:nh])
     n = 0
-    for i in range(ny):
-        for j in range(nx):
-            if thin_c[i, j] or half[i, j]:
-                g = hi[i, j] * nx + hj[i, j] if thin_c[i, j] else i * nx + j
-                if count[g] > 1:
-                    new = qs[g] / ms[g] * m[i, j]
-                    moved[n] = abs(new - q[i, j])
-                    n += 1
-                    q[i, j] = new
+    a = 0
+    for k in range(nt + nh):  # the members in C order: thin cells and hosts interleaved
+        if a < nh and (k - a >= nt or hs[a] < tl[k - a]):
+            c = hs[a]
+            g = c
+            a += 1
+        else:
+            c = tl[k - a]
+            g = hi[c // nx, c % nx] * nx + hj[c // nx, c % nx]
+        i, j = c // nx, c % nx
+        new = qs[g] / ms[g] * m[i, j]
+        moved[n] = abs(new - q[i, j])
+        n += 1
+        q[i, j] = new
     return n
 
 
