@@ -40,7 +40,11 @@ class HostCache:
 
         if (self.key is None or self.key.shape != half.shape
                 or not moving_kernels.same_mask(half, self.key)):
-            self.idx = distance_transform_edt(~half, return_indices=True)[1]
+            if self.idx is None or self.idx.shape[1:] != half.shape:
+                self.idx = np.empty((2,) + half.shape, np.int32)
+            # the feature transform only, into the kept array (the distances are not used)
+            distance_transform_edt(~half, return_distances=False, return_indices=True,
+                                   indices=self.idx)
             self.key = half.copy()
         self.checked = half
         return self.idx
@@ -53,7 +57,7 @@ def _nearest(half: np.ndarray, hosts) -> np.ndarray:
         return hosts(half)
     from scipy.ndimage import distance_transform_edt
 
-    return distance_transform_edt(~half, return_indices=True)[1]
+    return distance_transform_edt(~half, return_distances=False, return_indices=True)
 
 
 def merge_thin(q, m, active, mfloor, V, thin: float = THIN_FILL, hosts=None) -> float:
