@@ -100,7 +100,8 @@ def _merge_thin_compiled(q, m, active, mfloor, V, thin, hosts) -> float:
     if w is None or w[0].shape != q.shape:
         n = q.size
         w = hosts.work = (np.empty(q.shape, bool), np.empty(n, np.int64), np.empty(n),
-                          np.empty(n), np.zeros(n, bool), np.empty(n, np.int64), np.empty(n))
+                          np.empty(n), np.zeros(n, bool), np.empty((2, n), np.int64),
+                          np.empty(n))
     half, tl, qs, ms, started, group, moved = w
     nt, any_half = moving_kernels.thin_cells(m, active, mfloor, V, thin, half, tl)
     hosts.checked = None  # half was rewritten

@@ -131,19 +131,21 @@ def thin_cells(m, active, mfloor, V, thin, half, tl):
 
 
 @njit(cache=True, error_model="numpy")
-def merge_groups(q, m, tl, nt, hi, hj, qs, ms, started, hosts, moved):
+def merge_groups(q, m, tl, nt, hi, hj, qs, ms, started, group, moved):
     """Pool each thin cell (``tl[:nt]``, flat, C order) with its host ``(hi, hj)``, in place
     (:func:`granseg.ads.cut_cell.merge_thin`), bit for bit as ``np.bincount`` over the
     members of every group in C order: a group is a host and its thin cells, each group's
     sums in the C order of its members, the pooled ``q = (sum q / sum m) m`` of each member.
     ``moved[:n]`` receives ``|q_new - q_old|`` of the members in C order; returns n.
-    ``qs``, ``ms`` (per cell), ``started`` (per cell, all False, as left) and ``hosts`` are
-    scratch: only the groups' entries are touched, so the work goes with the thin cells."""
+    ``qs``, ``ms`` (per cell), ``started`` (per cell, all False, as left) and ``group`` ``(2,
+    n)`` (each thin cell's host; the hosts) are scratch: only the groups' entries are touched,
+    so the work goes with the thin cells."""
     nx = q.shape[1]
+    hostof, hosts = group[0], group[1]
     nh = 0
     for k in range(nt):
         t = tl[k]
-        g = hi[t // nx, t % nx] * nx + hj[t // nx, t % nx]
+        g = hostof[k] = hi[t // nx, t % nx] * nx + hj[t // nx, t % nx]
         if not started[g]:
             started[g] = True
             hosts[nh] = g
@@ -153,8 +155,7 @@ def merge_groups(q, m, tl, nt, hi, hj, qs, ms, started, hosts, moved):
     for k in range(nh):
         started[hosts[k]] = False
     for k in range(nt):  # the host joins its group's sums where its index falls
-        t = tl[k]
-        g = hi[t // nx, t % nx] * nx + hj[t // nx, t % nx]
+        t, g = tl[k], hostof[k]
         if not started[g] and g < t:
             started[g] = True
             qs[g] += q[g // nx, g % nx]
@@ -176,8 +177,7 @@ def merge_groups(q, m, tl, nt, hi, hj, qs, ms, started, hosts, moved):
             g = c
             a += 1
         else:
-            c = tl[k - a]
-            g = hi[c // nx, c % nx] * nx + hj[c // nx, c % nx]
+            c, g = tl[k - a], hostof[k - a]
         i, j = c // nx, c % nx
         new = qs[g] / ms[g] * m[i, j]
         moved[n] = abs(new - q[i, j])
