@@ -163,14 +163,18 @@ class LWStepper:
         #: over steps, and the number of steps that needed any clipping
         self.clipped_low = self.clipped_high = self.clipped_steps = 0
         self.flux_form = getattr(scheme, "percolation_form", "chain") == "flux"
+        self._coef = None  # (dt, coefficients of the kernel after c and interior)
 
     def step(self, c: np.ndarray, t: float, dt: float) -> float:
         p, g = self.p, self.p.grid
-        vx, vy = p.at(p.vx, t), p.at(p.vy, t)
-        A1, B1 = p.at(self.A1, t), p.at(self.B1, t)
-        args = (c, self.interior, vx * (dt / g.dx), vy * (dt / g.dy), p.D * dt / g.dx**2,
-                p.D * dt / g.dy**2, A1, B1, p.S * dt, g.dy, g.periodic_x, self.bi, self.bj,
-                self.si, self.sj, p.active, self.out)
+        if p.transient or self._coef is None or self._coef[0] != dt:
+            vx, vy = p.at(p.vx, t), p.at(p.vy, t)
+            A1, B1 = p.at(self.A1, t), p.at(self.B1, t)
+            # a steady field's coefficients at one dt are the same every step: kept
+            self._coef = (dt, (vx * (dt / g.dx), vy * (dt / g.dy), p.D * dt / g.dx**2,
+                               p.D * dt / g.dy**2, A1, B1, p.S * dt, g.dy, g.periodic_x,
+                               self.bi, self.bj, self.si, self.sj, p.active, self.out))
+        args = (c, self.interior) + self._coef[1]
         if self.scheme.kernel is lw_kernels.lw_step:
             change, low, high = lw_kernels.lw_step_counted(*args, self.flux_form)
             self.clipped_low += low

@@ -9,15 +9,32 @@ from __future__ import annotations
 
 import numpy as np
 
+#: The framed copy of ``c`` of each shape, written anew by every call (np.pad allocates and
+#: costs 36 us on a 128 x 2 layer, where the whole step is some 150 us)
+_FRAMES: dict = {}
+
+
+def _framed(c, periodic):
+    """``c`` with a one-cell frame: rows copied outward (np.pad's ``edge``), then columns
+    copied outward or wrapped (periodic)."""
+    ny, nx = c.shape
+    p = _FRAMES.get(c.shape)
+    if p is None:
+        p = _FRAMES[c.shape] = np.empty((ny + 2, nx + 2))
+    p[1:-1, 1:-1] = c
+    p[0, 1:-1] = c[0]
+    p[-1, 1:-1] = c[-1]
+    if periodic:
+        p[:, 0], p[:, -1] = p[:, -2], p[:, 1]
+    else:
+        p[:, 0], p[:, -1] = p[:, 1], p[:, -2]
+    return p
+
 
 def lw_step_numpy(c, interior, nux, nuy, mux, muy, A1, B1, sdt, dy, periodic, bi, bj, si, sj,
                   active, out):
     """Eq. (6) on interior nodes, boundary copy, clipping to [0, 1], into ``out``; max change."""
-    if periodic:
-        p = np.pad(c, ((1, 1), (0, 0)), mode="edge")
-        p = np.concatenate([p[:, -1:], p, p[:, :1]], axis=1)
-    else:
-        p = np.pad(c, 1, mode="edge")
+    p = _framed(c, periodic)
     C = p[1:-1, 1:-1]
     E, W = p[1:-1, 2:], p[1:-1, :-2]
     N, S = p[2:, 1:-1], p[:-2, 1:-1]

@@ -383,12 +383,18 @@ def solve_variables(
     # steps never straddle flow sample times (the volume-change fields are per interval)
     halts = np.union1d(stops, problem.times[(problem.times > 0) & (problem.times < t_end)])
     marching = march(stepper, c, t0=0.0, t_end=t_end, dt=step_dt, stops=halts)
+    # output stops as floats, and the first one not yet passed: t only grows, so a stop more
+    # than the tolerance below t stays so (the test of every stop, |stop - t| <= tol, per step)
+    stop_list, ks = [float(s) for s in stops], 0
     for t, steps, rate in (marching if steady_solver == "explicit" else ()):
         if tol is not None and rate <= tol:
             steady_time = t
             record(t)
             break
-        if np.any(np.abs(stops - t) <= 1e-12 * max(1.0, t)):
+        near = 1e-12 * max(1.0, t)
+        while ks < len(stop_list) and stop_list[ks] - t < -near:
+            ks += 1
+        if ks < len(stop_list) and abs(stop_list[ks] - t) <= near:
             record(t)
         report(t, steps, rate=rate, tol=tol)
     if steady_solver == "explicit":
