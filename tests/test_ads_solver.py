@@ -342,7 +342,7 @@ def test_fv_rhs_is_the_per_face_loop_bit_for_bit(seed):
     per-face loop on random small grids: masks with open faces to non-material cells (as the
     moving-material step has), zero faces, signed zeros, both orders and every limiter,
     periodic rows, x-face percolation and sinks."""
-    from granseg.ads import fv_kernels
+    from granseg.ads import fv_kernels, moving_kernels
 
     rng = np.random.default_rng(seed)
     for _ in range(40):
@@ -363,8 +363,32 @@ def test_fv_rhs_is_the_per_face_loop_bit_for_bit(seed):
         sink = np.abs(field((ny, nx), 0.7)) if rng.integers(2) else np.zeros((0, 0))
         args = (c, act, Fx, Kx, Wx, Fy, Ky, Wy, sink, periodic, order, lim)
         dq = np.full((ny, nx), np.nan)
-        fv_kernels.fv_rhs(*args, dq)
+        fv_kernels.fv_rhs(*args, *moving_kernels.full_spans(ny, nx), dq)
         assert dq.tobytes() == _rhs_per_face(*args).tobytes(), (ny, nx, periodic, order, lim)
+        if periodic:
+            continue
+        # row spans (some empty) with every face closed that has a cell outside them: the
+        # cells inside get the bits of the whole grid's loop
+        lo = rng.integers(0, nx + 1, ny)
+        hi = np.maximum(lo, rng.integers(0, nx + 1, ny))
+        lo = np.where(hi > lo, lo, 0)
+        hi = np.where(hi > lo, hi, 0)
+        cols = np.arange(nx)
+        inside = (cols >= lo[:, None]) & (cols < hi[:, None])
+        edge = np.zeros((ny, 1), bool)
+        openx = np.hstack([edge, inside, edge])
+        openx = openx[:, :-1] & openx[:, 1:]
+        row = np.zeros((1, nx), bool)
+        openy = np.vstack([row, inside, row])
+        openy = openy[:-1] & openy[1:]
+        Fx, Kx, Fy, Ky, Wy = (np.where(o, a, 0.0) for o, a in (
+            (openx, Fx), (openx, Kx), (openy, Fy), (openy, Ky), (openy, Wy)))
+        Wx = np.where(openx, Wx, 0.0) if Wx.shape[0] else Wx
+        args = (c, act, Fx, Kx, Wx, Fy, Ky, Wy, sink, periodic, order, lim)
+        dq = np.full((ny, nx), np.nan)
+        fv_kernels.fv_rhs(*args, lo, hi, dq)
+        assert np.isnan(dq[~inside]).all()  # not written
+        assert dq[inside].tobytes() == _rhs_per_face(*args)[inside].tobytes(), (lo, hi)
 
 
 @pytest.mark.parametrize("scheme, case", [

@@ -15,8 +15,11 @@ from granseg.ads.cut_cell import redistribute
 NR, NZ, H = 8, 16, 1e-3
 
 
-def funnel_vessel(v0=2e-3, t_last=4.0, dt_sample=0.33, boost=5.0, geometry="axisymmetric"):
-    """Cylinder of NR x NZ cells (1 mm), radius 8 mm, emptying through the central outlet.
+def funnel_vessel(v0=2e-3, t_last=4.0, dt_sample=0.33, boost=5.0, geometry="axisymmetric",
+                  cone=False):
+    """Cylinder of NR x NZ cells (1 mm), radius 8 mm, emptying through the central outlet
+    (``cone``: only the cells inside a cone of radius 3 mm at the outlet and 8 mm at the top
+    hold material, as in a hopper's grid).
 
     Velocity: down, faster towards the top (factor ``1 + boost z/Z``), plus a radial draw towards
     the axis (so ``dv_r/dz`` shears the load), in every cell including the empty ones above the
@@ -30,6 +33,8 @@ def funnel_vessel(v0=2e-3, t_last=4.0, dt_sample=0.33, boost=5.0, geometry="axis
     phi = np.clip((surface[:, None, None] - (z[None, :, None] - H / 2)) / H, 0, 1)
     phi = phi * np.ones((1, 1, NR))
     R, Z = np.meshgrid(r, z)
+    if cone:
+        phi = phi * (R < (3 + 5 * Z / (NZ * H)) * H)
     vz = -v0 * (1.5 - R / (NR * H)) * (1 + boost * Z / (NZ * H)) * np.ones((ts.size, 1, 1))
     vr = -0.5 * v0 * boost * (R / (NR * H)) * (1 - Z / (NZ * H)) * np.ones((ts.size, 1, 1))
     outlet = np.zeros((NZ, NR))
@@ -127,13 +132,15 @@ def _march_both(flow, D, S, c0, scheme, t_end):
 @pytest.mark.parametrize("geometry", ["axisymmetric", "planar"])
 @pytest.mark.parametrize("scheme", ["muscl-vanleer", "upwind"])
 @pytest.mark.parametrize("field", [False, True])
+@pytest.mark.parametrize("cone", [False, True])
 def test_compiled_moving_material_step_is_its_numpy_form_to_the_last_bit(geometry, scheme,
-                                                                         field):
+                                                                         field, cone):
     """The compiled step (face data, exchange conductances, thin-cell merging, bounds check
-    and concentration update in numba, hosts reused) against ``step_reference``, the NumPy
-    form it replaced: the same states, discharged volumes, diagnostics and rates, bit for
-    bit, through the merging and redistribution of an emptying vessel's surface cells."""
-    flow = funnel_vessel(geometry=geometry)
+    and concentration update in numba, hosts reused; in a cone only the row spans of the cells
+    that can change) against ``step_reference``, the NumPy form it replaced, over whole rows:
+    the same states, discharged volumes, diagnostics and rates, bit for bit, through the
+    merging and redistribution of an emptying vessel's surface cells."""
+    flow = funnel_vessel(geometry=geometry, cone=cone)
     D = 1e-8
     if field:  # a time-varying D field: conductances interpolated at each step's midpoint
         nt = flow.sizes["time"]
@@ -141,7 +148,10 @@ def test_compiled_moving_material_step_is_its_numpy_form_to_the_last_bit(geometr
                     * np.linspace(0, 2, NR)[None, None, :] * np.ones((1, NZ, 1)))
     (a, ca, ra), (b, cb, rb) = _march_both(flow, D, 1e-3, 0.2, scheme, 4.0)
     assert a.merged > 0 and a.redistributed > 0
+    lo, hi = b.lo, b.hi
+    assert (np.sum(hi - lo) < 0.8 * b.m.size) if cone else np.sum(hi - lo) == b.m.size
     for x, y in ((a.q, b.q), (a.m, b.m), (ca, cb), (ra, rb), (a.work[0], b.work[0])):
         assert np.array_equal(x, y, equal_nan=True)
+    assert a.q.tobytes() == b.q.tobytes() and a.m.tobytes() == b.m.tobytes()  # signed zeros
     assert (a.discharged_m, a.discharged_q, a.merged, a.redistributed) == (
         b.discharged_m, b.discharged_q, b.merged, b.redistributed)

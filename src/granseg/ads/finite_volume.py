@@ -256,6 +256,7 @@ class FVVariableStepper(FVStepper):
         self.fill = np.empty(g.shape)
         self.act_now = np.empty(g.shape, np.uint8)
         self.V = np.ascontiguousarray(g.V)
+        self.lo, self.hi = material_spans(p, self.m)  # the cells the step can change
         self.hosts = HostCache()
         self.discharged_m = 0.0
         self.discharged_q = 0.0
@@ -302,11 +303,12 @@ class FVVariableStepper(FVStepper):
             self.act_now)
         cw, dq, q1, m1, c1 = self.work
         wx0, wx1 = self._x_percolation(self.fill, t, dt)
-        om, oq = fv_kernels.fv_step_variable(
+        fv_kernels.fv_step_variable(
             self.q, self.m, self.act_now, Fx[0], Fy[0], Fx[1], Fy[1], sink, sink, self.Kxf,
             self.Kyf, self.Wy01[0], self.Wy01[1], wx0, wx1, g.periodic_x, self.scheme.order,
-            self.scheme.lim, dt, cw, dq, q1, m1, c1, self.mfloor,
+            self.scheme.lim, dt, cw, dq, q1, m1, c1, self.mfloor, self.lo, self.hi,
         )
+        om, oq = moving_kernels.discharged(sink, cw, sink, c1, dt, self.lo, self.hi)
         self.discharged_m += om
         self.discharged_q += oq
         self.merged += merge_thin(self.q, self.m, p.active, self.mfloor, g.V,
@@ -351,11 +353,13 @@ class FVVariableStepper(FVStepper):
         act_now = (self.act.astype(bool) & (self.m > self.mfloor)).astype(np.uint8)
         Kx, Ky = self.conductances(t + 0.5 * dt)  # a D field's conductances at the midpoint
         wx0, wx1 = self._x_percolation(fill, t, dt)
-        om, oq = fv_kernels.fv_step_variable(
+        spans = moving_kernels.full_spans(*g.shape)
+        fv_kernels.fv_step_variable(
             self.q, self.m, act_now, Fx0, Fy0, Fx1, Fy1, s0, s1, Kx * fx, Ky * fy,
             Wy0, Wy1, wx0, wx1, g.periodic_x, self.scheme.order, self.scheme.lim, dt, cw, dq,
-            q1, m1, c1, self.mfloor,
+            q1, m1, c1, self.mfloor, *spans,
         )
+        om, oq = moving_kernels.discharged(s0, cw, s1, c1, dt, *spans)
         self.discharged_m += om
         self.discharged_q += oq
         self.merged += merge_thin(self.q, self.m, p.active, self.mfloor, g.V)
@@ -363,3 +367,27 @@ class FVVariableStepper(FVStepper):
         c[...] = np.where(self.m > self.mfloor, self.q / np.where(self.m > 0, self.m, 1.0), 0.0)
         d = np.abs(c - old)[p.active]
         return float(d.max(initial=0.0)) / dt if np.all(np.isfinite(d)) else float("nan")
+
+
+def material_spans(p: Problem, m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Row spans ``lo, hi`` of the cells a moving-material step can change: the material
+    cells, the cells holding material at the start and every cell beside a face that carries
+    flux (or has an outlet sink) in any interval of the flow. Outside the spans every cell keeps
+    ``m = q = +0`` and every face stays closed (its conductances are scaled by the zero fill):
+    stepping them would write back the same bits. A periodic grid, or a cell outside holding
+    anything but ``+0``, takes the whole rows."""
+    ny, nx = m.shape
+    live = p.active.astype(bool) | (m != 0)
+    for (ax, ay), (bx, by), (gx, gy), sink in p.parts.values():
+        fx = (ax != 0) | (bx != 0) | (gx != 0)
+        fy = (ay != 0) | (by != 0) | (gy != 0)
+        live |= fx[:, :-1] | fx[:, 1:] | fy[:-1] | fy[1:] | (sink != 0)
+    if p.grid.periodic_x or np.signbit(m[~live]).any():
+        return moving_kernels.full_spans(ny, nx)
+    lo, hi = np.zeros(ny, np.int64), np.zeros(ny, np.int64)
+    for i in range(ny):
+        j = np.flatnonzero(live[i])
+        if j.size:
+            lo[i], hi[i] = j[0], j[-1] + 1
+    return lo, hi
+

@@ -8,14 +8,12 @@ transport through a face is
     F c_face - K (c_R - c_L) - W c_above,face (1 - c_below,face)        (y-faces)
     F c_face - K (c_R - c_L) + Wx c_donor,face (1 - c_receiver,face)      (x-faces)
 
-with ``c_face`` the upwind value (first order) or it plus half a limited slope (MUSCL). The
-x-face percolation (signed ``Wx``, ``shear_normal`` direction only; an empty ``(0, 0)`` array
-means none) moves fines from the donor (left if ``Wx > 0``) to the receiver with the same face
-values. Steady-field steps run in :func:`fv_step_fused` (all stages in one wavefront sweep over
-the rows, :func:`_fv_rows`; in row tiles on threads, :func:`fv_step_tiled`); they agree bit for
-bit with stages of :func:`fv_rhs` (tested), which serves the moving-material step
-:func:`fv_step_variable` (its other loops are in :mod:`granseg.ads.moving_kernels`) and the
-implicit steady solver.
+with ``c_face`` the upwind value or it plus half a limited slope (MUSCL); signed ``Wx``
+(``shear_normal`` only, ``(0, 0)`` for none) moves fines from the donor (left if ``Wx > 0``).
+Steady-field steps run in :func:`fv_step_fused` (all stages in one wavefront sweep, in row
+tiles on threads in :func:`fv_step_tiled`), bit for bit with stages of :func:`fv_rhs`
+(tested), which serves the moving-material step :func:`fv_step_variable` and the implicit
+steady solver.
 
 Every compiled function here calls only compiled functions of this module: numba's cache
 (``cache=True``) checks the source file of the function it compiled, not of its callees, so
@@ -57,9 +55,8 @@ def _limit(a, b, lim):
 def _slopes(out, ro, oo, c, rl, rm, rh, jl, jm, jh, act, al, am, ah, n, lim):
     """``out[ro, oo + j]`` for ``j < n``: the limited slope of ``c[rm, jm + j]`` between
     ``c[rl, jl + j]`` and ``c[rh, jh + j]`` where the three cells are material (``act`` rows
-    ``al``, ``am``, ``ah``), else 0. Indexes the 2-D arrays directly: a row view costs two
-    atomic reference counts, more than the arithmetic of a short row. One loop per limiter:
-    each vectorises without the others' arithmetic (10 % of the fused step, measured)."""
+    ``al``, ``am``, ``ah``), else 0; on the 2-D arrays (a row view costs two atomic reference
+    counts), one loop per limiter (each vectorises alone: 10 % of the fused step, measured)."""
     if lim == 0:
         for j in range(n):
             mid = c[rm, jm + j]
@@ -103,17 +100,21 @@ def _half_slopes(out, c, i0, j0, i1, j1, i2, j2, n, lim):
 
 
 @njit(cache=True, error_model="numpy")
-def fv_rhs(c, act, Fx, Kx, Wx, Fy, Ky, Wy, sink, periodic, order, lim, dq):
+def fv_rhs(c, act, Fx, Kx, Wx, Fy, Ky, Wy, sink, periodic, order, lim, lo, hi, dq):
     """Rate of change of fines volume per cell, ``dq`` (volume/s), for concentration ``c``.
 
-    ``sink`` (ny, nx) is the bulk volume outflow rate of outlet cells (zero elsewhere); it removes
-    fines at rate ``sink * c``. A ``(0, 0)`` array means no sink. A face with ``F = K = W = 0``
-    adds nothing. A MUSCL face value takes the limited slope of its cell where the cell beyond
-    it (across the cell from the face) is material. Row by row: the face values of a row, its
-    x-face fluxes, then the y-face below it; each cell sums its fluxes left, right, bottom, top
+    ``sink`` (ny, nx; ``(0, 0)`` for none) is the bulk outflow rate of outlet cells, removing
+    fines at ``sink * c``. A face with ``F = K = W = 0`` adds nothing. A MUSCL face value takes
+    its cell's limited slope where the cell beyond (across the cell) is material. Row by row:
+    face values, x-face fluxes, the y-face below; each cell sums its fluxes left, right, bottom, top
     (on a periodic row the last cell right before left), as a loop over the x-faces and then
     the y-faces would: the per-face loop of the tests, to the last bit. Inner loops select
-    instead of branching, so they vectorise.
+    instead of branching and run over k = 0, 1, ... (j = start + k: from a variable start they
+    would check each index for negative wrap-around and not vectorise, measured).
+
+    Row ``i`` takes its columns ``lo[i]:hi[i]`` only (all on a periodic grid; ``dq`` is not
+    written outside): every open face must have both cells inside the spans (see
+    :func:`granseg.ads.finite_volume.material_spans`; ``moving_kernels.full_spans``).
     """
     ny, nx = c.shape
     mus = order == 2
@@ -126,15 +127,20 @@ def fv_rhs(c, act, Fx, Kx, Wx, Fy, Ky, Wy, sink, periodic, order, lim, dq):
     hs = np.empty(nx)  # half the limited slopes of a row
     fx = np.zeros(nx + 1)  # x-face fluxes of a row
     ox = np.zeros(nx + 1, np.bool_)  # x-faces that carry a flux
-    j0 = 0 if periodic else 1
     for i in range(ny):
-        for j in range(nx):
+        a = max(lo[i], 0)
+        b = max(hi[i], a)
+        for k in range(b - a):
+            j = a + k
             cl[j] = cr[j] = c[i, j]
         if mus:
-            _half_slopes(hs, c, i, 0, i, 1, i, 2, nx - 2, lim)
-            for j in range(1, nx - 1):
-                cl[j] = c[i, j] + hs[j - 1] if act[i, j - 1] else c[i, j]
-                cr[j] = c[i, j] - hs[j - 1] if act[i, j + 1] else c[i, j]
+            ja, jb = max(a, 1), min(b, nx - 1)
+            if jb > ja:
+                _half_slopes(hs, c, i, ja - 1, i, ja, i, ja + 1, jb - ja, lim)
+            for k in range(jb - ja):
+                j = ja + k
+                cl[j] = c[i, j] + hs[k] if act[i, j - 1] else c[i, j]
+                cr[j] = c[i, j] - hs[k] if act[i, j + 1] else c[i, j]
             if periodic:
                 for j in (0, nx - 1):
                     jm = j - 1 if j > 0 else nx - 1
@@ -145,14 +151,17 @@ def fv_rhs(c, act, Fx, Kx, Wx, Fy, Ky, Wy, sink, periodic, order, lim, dq):
         # face jf between cells jf - 1 and jf (face 0: nx - 1 and 0), from the face values of
         # both (the limiters are symmetric: one slope serves a cell on either side)
         if hasx:
-            for jf in range(j0, nx):
+            f0 = 0 if periodic else a + 1
+            for k in range(b - f0):
+                jf = f0 + k
                 l = jf - 1 if jf > 0 else nx - 1
                 F, K, Wv = Fx[i, jf], Kx[i, jf], Wx[i, jf]
                 flux = F * (cl[l] if F > 0.0 else cr[jf]) - K * (c[i, jf] - c[i, l])
                 fx[jf] = flux + _xperc(cl[l], cr[jf], Wv) if Wv != 0.0 else flux
                 ox[jf] = not (F == 0.0 and K == 0.0 and Wv == 0.0)
         else:
-            for jf in range(1, nx):
+            for k in range(b - a - 1):
+                jf = a + 1 + k
                 F, K = Fx[i, jf], Kx[i, jf]
                 fx[jf] = F * (cl[jf - 1] if F > 0.0 else cr[jf]) - K * (c[i, jf] - c[i, jf - 1])
                 ox[jf] = not (F == 0.0 and K == 0.0)
@@ -160,9 +169,13 @@ def fv_rhs(c, act, Fx, Kx, Wx, Fy, Ky, Wy, sink, periodic, order, lim, dq):
                 F, K = Fx[i, 0], Kx[i, 0]
                 fx[0] = F * (cl[nx - 1] if F > 0.0 else cr[0]) - K * (c[i, 0] - c[i, nx - 1])
                 ox[0] = not (F == 0.0 and K == 0.0)
-        fx[nx], ox[nx] = fx[0], ox[0] and periodic
-        last = nx - 1 if periodic else nx
-        for j in range(last):
+        if periodic:
+            fx[nx], ox[nx] = fx[0], ox[0]
+        else:  # the faces at the span's ends (the grid's edges for a full span) are closed
+            ox[a] = ox[b] = False
+        last = nx - 1 if periodic else b
+        for k in range(last - a):
+            j = a + k
             d = -sink[i, j] * c[i, j] if hass else 0.0
             d = d + fx[j] if ox[j] else d
             dq[i, j] = d - fx[j + 1] if ox[j + 1] else d
@@ -171,15 +184,20 @@ def fv_rhs(c, act, Fx, Kx, Wx, Fy, Ky, Wy, sink, periodic, order, lim, dq):
             d = d - fx[0] if ox[0] else d
             dq[i, nx - 1] = d + fx[nx - 1] if ox[nx - 1] else d
         r = i & 1
-        for j in range(nx):
+        for k in range(b - a):
+            j = a + k
             cb[r, j] = ca[j] = c[i, j]
         if mus and 1 <= i < ny - 1:
-            _half_slopes(hs, c, i - 1, 0, i, 0, i + 1, 0, nx, lim)
-            for j in range(nx):
-                cb[r, j] = c[i, j] + hs[j] if act[i - 1, j] else c[i, j]
-                ca[j] = c[i, j] - hs[j] if act[i + 1, j] else c[i, j]
-        if i >= 1:  # y-face i between rows i - 1 (below) and i (above)
-            for j in range(nx):
+            if b > a:
+                _half_slopes(hs, c, i - 1, a, i, a, i + 1, a, b - a, lim)
+            for k in range(b - a):
+                j = a + k
+                cb[r, j] = c[i, j] + hs[k] if act[i - 1, j] else c[i, j]
+                ca[j] = c[i, j] - hs[k] if act[i + 1, j] else c[i, j]
+        if i >= 1:  # y-face i between rows i - 1 (below) and i (above), open only in both spans
+            y0 = max(lo[i - 1], a)
+            for k in range(min(hi[i - 1], b) - y0):
+                j = y0 + k
                 F, K, W = Fy[i, j], Ky[i, j], Wy[i, j]
                 bf = cb[1 - r, j]
                 perc = W * ca[j] * (1.0 - bf) if W > 0.0 else 0.0
@@ -191,7 +209,7 @@ def fv_rhs(c, act, Fx, Kx, Wx, Fy, Ky, Wy, sink, periodic, order, lim, dq):
 
 @njit(cache=True, error_model="numpy")
 def fv_step_variable(q, m, act, Fx0, Fy0, Fx1, Fy1, sink0, sink1, Kx, Ky, Wy0, Wy1, Wx0, Wx1,
-                     periodic, order, lim, dt, c, dq, q1, m1, c1, mfloor):
+                     periodic, order, lim, dt, c, dq, q1, m1, c1, mfloor, lo, hi):
     """SSP-RK2 step of fines volume ``q`` and material volume ``m`` with fluxes varying linearly
     from the ``*0`` arrays (start of step) to the ``*1`` arrays (end of step).
 
@@ -201,44 +219,36 @@ def fv_step_variable(q, m, act, Fx0, Fy0, Fx1, Fy1, sink0, sink1, Kx, Ky, Wy0, W
     ``c``, so the last of its material leaves with its own concentration. The face fluxes use
     ``q / m`` clipped to [0, 1]: the update stays conservative (flux form, whatever the face
     values), and a nearly empty cell cannot export an unbounded ``q / m``; the caller restores
-    ``0 <= q <= m`` afterwards (:func:`granseg.ads.cut_cell.redistribute`). Returns the
-    discharged (bulk, fines) volumes.
+    ``0 <= q <= m`` afterwards (:func:`granseg.ads.cut_cell.redistribute`); the discharged
+    volumes come from ``c``, ``c1`` (:func:`granseg.ads.moving_kernels.discharged`). Steps only
+    the row spans ``lo, hi`` (:func:`fv_rhs`).
     """
     ny, nx = q.shape
     for i in range(ny):
-        for j in range(nx):
+        a = max(lo[i], 0)
+        for k in range(hi[i] - a):  # a >= 0, k from 0: see fv_rhs
+            j = a + k
             ok = m[i, j] > mfloor[i, j]
             c[i, j] = min(max(q[i, j] / m[i, j], 0.0), 1.0) if ok else c[i, j]
-    fv_rhs(c, act, Fx0, Kx, Wx0, Fy0, Ky, Wy0, sink0, periodic, order, lim, dq)
+    fv_rhs(c, act, Fx0, Kx, Wx0, Fy0, Ky, Wy0, sink0, periodic, order, lim, lo, hi, dq)
     for i in range(ny):
-        for j in range(nx):
+        a = max(lo[i], 0)
+        for k in range(hi[i] - a):  # a >= 0, k from 0: see fv_rhs
+            j = a + k
             # the divergence in the order of the NumPy expression it replaced (no allocation)
             div = Fx0[i, j + 1] - Fx0[i, j] + Fy0[i + 1, j] - Fy0[i, j]
             q1[i, j] = q[i, j] + dt * dq[i, j]
             m1[i, j] = m[i, j] - dt * (div + sink0[i, j])
             ok = m1[i, j] > mfloor[i, j]
             c1[i, j] = min(max(q1[i, j] / m1[i, j], 0.0), 1.0) if ok else c[i, j]
-    fv_rhs(c1, act, Fx1, Kx, Wx1, Fy1, Ky, Wy1, sink1, periodic, order, lim, dq)
+    fv_rhs(c1, act, Fx1, Kx, Wx1, Fy1, Ky, Wy1, sink1, periodic, order, lim, lo, hi, dq)
     for i in range(ny):
-        for j in range(nx):
+        a = max(lo[i], 0)
+        for k in range(hi[i] - a):  # a >= 0, k from 0: see fv_rhs
+            j = a + k
             div = Fx1[i, j + 1] - Fx1[i, j] + Fy1[i + 1, j] - Fy1[i, j]
             q[i, j] = 0.5 * q[i, j] + 0.5 * (q1[i, j] + dt * dq[i, j])
             m[i, j] = 0.5 * m[i, j] + 0.5 * (m1[i, j] - dt * (div + sink1[i, j]))
-    # the discharged volumes, over the cells in order, stage after stage, apart from the loops
-    # above so that those vectorise (a cell without outflow would add a zero: no change)
-    out_m = 0.0
-    out_q = 0.0
-    for i in range(ny):
-        for j in range(nx):
-            if sink0[i, j] != 0.0:
-                out_m += 0.5 * dt * sink0[i, j]
-                out_q += 0.5 * dt * sink0[i, j] * c[i, j]
-    for i in range(ny):
-        for j in range(nx):
-            if sink1[i, j] != 0.0:
-                out_m += 0.5 * dt * sink1[i, j]
-                out_q += 0.5 * dt * sink1[i, j] * c1[i, j]
-    return out_m, out_q
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -281,10 +291,10 @@ def _fv_rows(i0, i1, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1
     open faces only) or one per row of faces. ``sy``, ``dqx``, ``fy`` (2 rows each) carry a
     stage's rows to the next row step; ``sx``, ``fb`` (nx + 1) are scratch (``sx`` zero for
     ``order = 1``). ``Wx0``, ``Wx1``: x-face percolation, ``(0, 0)`` for none. A cell's fluxes
-    are summed left, right, bottom, top with the arithmetic of :func:`fv_rhs` and
-    :func:`fv_rhs`: the same result to the last bit. Inner loops run over whole rows from a
-    constant start (no wrap-around checks) and select instead of branching, so they vectorise;
-    they index the 2-D arrays, as a row view costs two atomic reference counts.
+    are summed left, right, bottom, top with the arithmetic of :func:`fv_rhs`, to the last
+    bit. Inner loops run over whole rows from a constant start (no wrap-around checks) and
+    select instead of branching, so they vectorise; they index the 2-D arrays, as a row view
+    costs two atomic reference counts.
     """
     ny, nx = act.shape
     kxi = 1 if Kx.shape[0] > 1 else 0

@@ -30,6 +30,33 @@ def interpolate_faces(ax, bx, gx, w0, w1, out0, out1):
             out1[i, j] = (1.0 - w1) * a + w1 * b + g
 
 
+def full_spans(ny: int, nx: int) -> tuple[np.ndarray, np.ndarray]:
+    """Row spans ``lo, hi`` of :func:`granseg.ads.fv_kernels.fv_rhs` and :func:`discharged`
+    covering the whole grid (:func:`granseg.ads.finite_volume.material_spans`: the cells a
+    moving-material step can change)."""
+    return np.zeros(ny, np.int64), np.full(ny, nx, np.int64)
+
+
+@njit(cache=True, error_model="numpy")
+def discharged(sink0, c0, sink1, c1, dt, lo, hi):
+    """Bulk and fines volumes discharged in an SSP-RK2 step of
+    :func:`granseg.ads.fv_kernels.fv_step_variable` (its outlet rates ``sink0``, ``sink1`` and
+    stage concentrations ``c0``, ``c1``): over the cells of the row spans ``lo, hi`` in order,
+    stage after stage, as the NumPy form sums them."""
+    ny = c0.shape[0]
+    out_m = 0.0
+    out_q = 0.0
+    for s, c in ((sink0, c0), (sink1, c1)):
+        for i in range(ny):
+            a = max(lo[i], 0)
+            for k in range(hi[i] - a):  # from 0: see fv_kernels.fv_rhs
+                j = a + k
+                if s[i, j] != 0.0:
+                    out_m += 0.5 * dt * s[i, j]
+                    out_q += 0.5 * dt * s[i, j] * c[i, j]
+    return out_m, out_q
+
+
 @njit(cache=True, inline="always", error_model="numpy")
 def _minimum(a, b):
     """``np.minimum`` of two finite numbers (the second when they compare equal)."""

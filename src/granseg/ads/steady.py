@@ -87,7 +87,9 @@ def residual(stepper, c: np.ndarray, out: np.ndarray) -> np.ndarray:
     p, s = stepper.p, stepper.scheme
     wx = stepper.no_wx if stepper.Wx is None else stepper.Wx[0]
     fv_kernels.fv_rhs(c, stepper.act, p.Fx[0], stepper.Kx, wx, p.Fy[0], stepper.Ky, stepper.Wy[0],
-                   stepper.no_sink, p.grid.periodic_x, s.order, s.lim, out)
+                   stepper.no_sink, p.grid.periodic_x, s.order, s.lim,
+                   np.zeros(c.shape[0], np.int64),
+                   np.full(c.shape[0], c.shape[1], np.int64), out)  # all columns
     return out
 
 
