@@ -174,6 +174,7 @@ class FVStepper:
         self.frow = np.zeros((4, nx + 1))
         #: ``(min, max)`` of the material concentrations after the last step
         self.last_bounds = None
+        self._args = (None, None)  # the kernel's arguments after c (see step)
         self.set_tiles(numba.get_num_threads())
 
     def set_tiles(self, n: int, rows_per_stage: int = 8) -> int:
@@ -207,12 +208,16 @@ class FVStepper:
 
     def step(self, c: np.ndarray, t: float, dt: float) -> float:
         p = self.p
-        tm = t + 0.5 * dt  # coefficients frozen at the midpoint keep SSPRK(s,2) second order
-        # the bracketing samples and the weight go to the kernel, which interpolates row by row
-        k0, k1, a = p.weights(tm)
-        wx0, wx1 = ((self.no_wx, self.no_wx) if self.Wx is None
-                    else (self.Wx[k0], self.Wx[k1]))
-        args = (self.act, self.ox8, self.oy8, p.Fx[k0], p.Fx[k1], p.Fy[k0], p.Fy[k1],
+        args = self._args if not p.transient and self._args[-2] == dt else None
+        if args is None:
+            tm = t + 0.5 * dt  # coefficients frozen at the midpoint keep SSPRK(s,2) 2nd order
+            # the bracketing samples and the weight go to the kernel, which interpolates rows
+            k0, k1, a = p.weights(tm)
+            wx0, wx1 = ((self.no_wx, self.no_wx) if self.Wx is None
+                        else (self.Wx[k0], self.Wx[k1]))
+            # a steady field's arguments at one dt are the same every step: kept
+            self._args = args = (
+                self.act, self.ox8, self.oy8, p.Fx[k0], p.Fx[k1], p.Fy[k0], p.Fy[k1],
                 self.Wy[k0], self.Wy[k1], wx0, wx1, a, self.kx, self.ky, self.invv,
                 p.grid.periodic_x, self.scheme.order, self.scheme.lim, dt, self.scheme.stages)
         if self.tiles > 1:

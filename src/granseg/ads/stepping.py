@@ -8,6 +8,8 @@ or one outside [0, 1] for steppers bounded without clipping, raises
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..errors import StabilityError
@@ -49,7 +51,7 @@ def march(stepper, c: np.ndarray, *, t0: float, t_end: float, dt: float, stops):
         rate = stepper.step(c, t, h)
         n += 1
         t = target if h == target - t else t + h
-        if not np.isfinite(rate):
+        if not math.isfinite(rate):
             raise StabilityError(
                 f"non-finite concentration at t={t:.6g} s after {n} steps (dt={h:.3g} s); "
                 + _likely_cause(stepper, h)
