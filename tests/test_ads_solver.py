@@ -160,6 +160,53 @@ def test_march_lands_on_stop_times():
     assert 0.5 in ts and ts[-1] == 1.0 and c[0] == pytest.approx(1.0)
 
 
+@pytest.mark.parametrize("scheme, case, stops, rate_stop", [
+    ("muscl-vanleer", "drum", [0.2843, 0.8, 0.8004], None),
+    ("upwind", "drum", [0.52], None),
+    ("muscl-vanleer-rk2", "periodic", [], None),
+    ("muscl-vanleer", "drum", [0.8], "third"),
+])
+def test_march_in_runs_of_steps_is_march_step_by_step(scheme, case, stops, rate_stop):
+    """A stepper with ``multistep`` marches runs of whole steps in one kernel call
+    (FVStepper.steps): the same states bit for bit, the same yielded (t, steps, rate) at the
+    ends of the runs and at every stop, and the same step at which a rate threshold stops it
+    (here the rate of the third step); ``stops`` are fractions of the run's time, and a stop
+    5e-10 dt after the 13th step makes march shorten that step to land on it."""
+    from granseg.ads.finite_volume import FVStepper
+
+    problem = _fused_case(case)
+    runs, one = FVStepper(ads.SCHEMES[scheme], problem), FVStepper(ads.SCHEMES[scheme], problem)
+    one.multistep = False  # step by step
+    assert runs.multistep
+    rng = np.random.default_rng(5)
+    a = np.where(problem.active, rng.uniform(0.05, 0.95, problem.active.shape), 0.0)
+    b = a.copy()
+    dt = 0.37 * one.dt_limit
+    t_end = 41.5 * dt
+    stops = sorted([f * t_end for f in stops] + [13.0 * dt + 5e-10 * dt])
+    if rate_stop == "third":
+        probe = FVStepper(ads.SCHEMES[scheme], problem)
+        cp = a.copy()
+        rate_stop = [probe.step(cp, k * dt, dt) for k in range(3)][-1] * (1 + 1e-12)
+    kw = dict(t0=0.0, t_end=t_end, dt=dt, stops=stops, rate_stop=rate_stop)
+    seen, each = [], []
+    for t, n, r in march(one, b, **kw):
+        each.append((t, n, r))
+        if rate_stop is not None and r <= rate_stop:
+            break
+    for t, n, r in march(runs, a, **kw):
+        seen.append((t, n, r))
+        if rate_stop is not None and r <= rate_stop:
+            break
+    assert np.array_equal(a, b)
+    assert len(seen) < len(each) / 4 if rate_stop is None else len(seen) == 1
+    assert set(seen) <= set(each) and seen[-1] == each[-1]
+    for s in stops:  # every stop is yielded, as step by step
+        assert (s in [t for t, *_ in seen]) == (s in [t for t, *_ in each])
+    if rate_stop is not None:
+        assert seen[-1][1] == 3
+
+
 def test_paper_scheme_refuses_axisymmetric():
     flow = analytic.sheared_layer(height=0.01, length=0.01, shear_rate=1.0, nx=4, ny=4,
                                   geometry="axisymmetric", periodic_x=False)

@@ -175,6 +175,7 @@ class FVStepper:
         #: ``(min, max)`` of the material concentrations after the last step
         self.last_bounds = None
         self._args = (None, None)  # the kernel's arguments after c (see step)
+        self.out = np.zeros(3)  # rate and bounds of the last step of fv_step_fused
         self.set_tiles(numba.get_num_threads())
 
     def set_tiles(self, n: int, rows_per_stage: int = 8) -> int:
@@ -198,6 +199,9 @@ class FVStepper:
                 self.rings, self.sx, self.sy, self.fb, self.dqx, self.fyrow, self.frow))
             self.c0 = np.zeros((ny, nx))
             self.res = np.zeros((t, 3))
+        #: :meth:`steps` takes several steps in one call (a steady field in one sweep: the
+        #: kernel's arguments are the same every step at one dt)
+        self.multistep = not p.transient and self.tiles == 1
         return self.tiles
 
     def conductances(self, t: float) -> tuple[np.ndarray, np.ndarray]:
@@ -206,7 +210,7 @@ class FVStepper:
             return self.Kx, self.Ky
         return self.p.at(self.Kx_t, t), self.p.at(self.Ky_t, t)
 
-    def step(self, c: np.ndarray, t: float, dt: float) -> float:
+    def _kernel_args(self, t: float, dt: float) -> tuple:
         p = self.p
         args = self._args if not p.transient and self._args[-2] == dt else None
         if args is None:
@@ -220,15 +224,36 @@ class FVStepper:
                 self.act, self.ox8, self.oy8, p.Fx[k0], p.Fx[k1], p.Fy[k0], p.Fy[k1],
                 self.Wy[k0], self.Wy[k1], wx0, wx1, a, self.kx, self.ky, self.invv,
                 p.grid.periodic_x, self.scheme.order, self.scheme.lim, dt, self.scheme.stages)
-        if self.tiles > 1:
-            rings, sx, sy, fb, dqx, fyrow, frow = self.tile_bufs
-            rate, lo, hi = fv_kernels.fv_step_tiled(c, self.c0, self.bounds, rings, *args, sx,
-                                                    sy, fb, dqx, fyrow, frow, self.res)
-        else:
-            rate, lo, hi = fv_kernels.fv_step_fused(c, self.rings, *args, self.sx, self.sy,
-                                                    self.fb, self.dqx, self.fyrow, self.frow)
+        return args
+
+    def step(self, c: np.ndarray, t: float, dt: float) -> float:
+        if self.tiles == 1:
+            return self._fused(c, t, dt, 1, -1.0, np.inf)[1]
+        rings, sx, sy, fb, dqx, fyrow, frow = self.tile_bufs
+        rate, lo, hi = fv_kernels.fv_step_tiled(c, self.c0, self.bounds, rings,
+                                                *self._kernel_args(t, dt), sx, sy, fb, dqx,
+                                                fyrow, frow, self.res)
         self.last_bounds = (lo, hi)
         return rate
+
+    def steps(self, c: np.ndarray, t: float, dt: float, n: int, tol: float = -1.0,
+              btol: float = np.inf) -> tuple[int, float]:
+        """Up to ``n`` steps of ``dt`` from ``t``, in one kernel call if :attr:`multistep`
+        (else one :meth:`step`), the same bits as ``n`` calls of :meth:`step`; stops after a
+        step whose rate ``max |dc/dt|`` is not finite or ``<= tol``, or whose bounds leave
+        ``[-btol, 1 + btol]``. Returns the steps taken and the rate of the last one (its bounds
+        in ``last_bounds``)."""
+        if not self.multistep:
+            return 1, self.step(c, t, dt)
+        return self._fused(c, t, dt, n, tol, btol)
+
+    def _fused(self, c, t, dt, n, tol, btol) -> tuple[int, float]:
+        k = fv_kernels.fv_step_fused(c, n, tol, btol, self.out, self.rings,
+                                     *self._kernel_args(t, dt), self.sx, self.sy, self.fb,
+                                     self.dqx, self.fyrow, self.frow)
+        rate, lo, hi = self.out.tolist()
+        self.last_bounds = (lo, hi)
+        return k, rate
 
 
 class FVVariableStepper(FVStepper):

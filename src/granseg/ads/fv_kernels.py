@@ -13,11 +13,8 @@ with ``c_face`` the upwind value or it plus half a limited slope (MUSCL); signed
 Steady-field steps run in :func:`fv_step_fused` (all stages in one wavefront sweep, in row
 tiles on threads in :func:`fv_step_tiled`), bit for bit with stages of :func:`fv_rhs`
 (tested), which serves the moving-material step :func:`fv_step_variable` and the implicit
-steady solver.
-
-Every compiled function here calls only compiled functions of this module: numba's cache
-(``cache=True``) checks the source file of the function it compiled, not of its callees, so
-a kernel split from its callees would keep running a stale build after an edit of the callee.
+steady solver. Compiled functions here call only compiled functions of this module: numba's
+cache checks the source file of the function it compiled, not of its callees.
 """
 
 from __future__ import annotations
@@ -53,10 +50,9 @@ def _limit(a, b, lim):
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _slopes(out, ro, oo, c, rl, rm, rh, jl, jm, jh, act, al, am, ah, n, lim):
-    """``out[ro, oo + j]`` for ``j < n``: the limited slope of ``c[rm, jm + j]`` between
-    ``c[rl, jl + j]`` and ``c[rh, jh + j]`` where the three cells are material (``act`` rows
-    ``al``, ``am``, ``ah``), else 0; on the 2-D arrays (a row view costs two atomic reference
-    counts), one loop per limiter (each vectorises alone: 10 % of the fused step, measured)."""
+    """``out[ro, oo + j]``, ``j < n``: limited slope of ``c[rm, jm + j]`` between ``c[rl, jl +
+    j]`` and ``c[rh, jh + j]`` where the three cells are material (``act`` rows ``al, am, ah``),
+    else 0; one loop per limiter (each vectorises alone: 10 % of the fused step, measured)."""
     if lim == 0:
         for j in range(n):
             mid = c[rm, jm + j]
@@ -101,16 +97,14 @@ def _half_slopes(out, c, i0, j0, i1, j1, i2, j2, n, lim):
 
 @njit(cache=True, error_model="numpy")
 def fv_rhs(c, act, Fx, Kx, Wx, Fy, Ky, Wy, sink, periodic, order, lim, lo, hi, dq):
-    """Rate of change of fines volume per cell, ``dq`` (volume/s), for concentration ``c``.
-
+    """Rate of change of fines volume per cell, ``dq`` (volume/s), for concentration ``c``:
     ``sink`` (ny, nx; ``(0, 0)`` for none) is the bulk outflow rate of outlet cells, removing
     fines at ``sink * c``. A face with ``F = K = W = 0`` adds nothing. A MUSCL face value takes
     its cell's limited slope where the cell beyond (across the cell) is material. Row by row:
-    face values, x-face fluxes, the y-face below; each cell sums its fluxes left, right, bottom, top
-    (on a periodic row the last cell right before left), as a loop over the x-faces and then
-    the y-faces would: the per-face loop of the tests, to the last bit. Inner loops select
-    instead of branching and run over k = 0, 1, ... (j = start + k: from a variable start they
-    would check each index for negative wrap-around and not vectorise, measured).
+    face values, x-face fluxes, the y-face below; cells sum their fluxes left, right, bottom,
+    top (a periodic row's last cell right before left), to the last bit of the tests'
+    per-face loop. Inner loops select instead of branching and run over k = 0, 1, ... (j =
+    start + k: from a variable start they check for wrap-around and do not vectorise).
 
     Row ``i`` takes its columns ``lo[i]:hi[i]`` only (all on a periodic grid; ``dq`` is not
     written outside): every open face must have both cells inside the spans (see
@@ -219,9 +213,8 @@ def fv_step_variable(q, m, act, Fx0, Fy0, Fx1, Fy1, sink0, sink1, Kx, Ky, Wy0, W
     ``c``, so the last of its material leaves with its own concentration. The face fluxes use
     ``q / m`` clipped to [0, 1]: the update stays conservative (flux form, whatever the face
     values), and a nearly empty cell cannot export an unbounded ``q / m``; the caller restores
-    ``0 <= q <= m`` afterwards (:func:`granseg.ads.cut_cell.redistribute`); the discharged
-    volumes come from ``c``, ``c1`` (:func:`granseg.ads.moving_kernels.discharged`). Steps only
-    the row spans ``lo, hi`` (:func:`fv_rhs`).
+    ``0 <= q <= m`` (``cut_cell.redistribute``) and takes the discharged volumes from ``c``,
+    ``c1`` (``moving_kernels.discharged``). Steps the row spans ``lo, hi`` only (:func:`fv_rhs`).
     """
     ny, nx = q.shape
     for i in range(ny):
@@ -290,11 +283,10 @@ def _fv_rows(i0, i1, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1
     ``frow`` ``(4, nx + 1)``; ``Kx``/``Ky`` hold one row (for every row of faces; applied on
     open faces only) or one per row of faces. ``sy``, ``dqx``, ``fy`` (2 rows each) carry a
     stage's rows to the next row step; ``sx``, ``fb`` (nx + 1) are scratch (``sx`` zero for
-    ``order = 1``). ``Wx0``, ``Wx1``: x-face percolation, ``(0, 0)`` for none. A cell's fluxes
-    are summed left, right, bottom, top with the arithmetic of :func:`fv_rhs`, to the last
-    bit. Inner loops run over whole rows from a constant start (no wrap-around checks) and
-    select instead of branching, so they vectorise; they index the 2-D arrays, as a row view
-    costs two atomic reference counts.
+    ``order = 1``). ``Wx0``, ``Wx1``: x-face percolation, ``(0, 0)`` for none. Cells sum their
+    fluxes left, right, bottom, top as in :func:`fv_rhs`, to the last bit. Inner loops run over
+    whole rows from a constant start and select instead of branching (they vectorise), on the
+    2-D arrays (a row view costs two atomic reference counts).
     """
     ny, nx = act.shape
     kxi = 1 if Kx.shape[0] > 1 else 0
@@ -405,32 +397,41 @@ def _fv_rows(i0, i1, cin, mi, out, mo, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1
 
 
 @njit(cache=True, error_model="numpy")
-def fv_step_fused(c, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0, Wx1, wt, Kx, Ky,
-                  invv, periodic, order, lim, dt, stages, sx, sy, fb, dqx, fy, frow):
-    """Advance ``c`` in place by one step of forward Euler (``stages = 1``) or of the optimal
-    s-stage, second-order strong-stability-preserving Runge-Kutta method SSPRK(s,2) (Spiteri &
-    Ruuth 2002, SIAM J. Numer. Anal. 40, 469; s = 2 is Shu & Osher's Heun form): s - 1
-    forward-Euler substeps of ``dt/(s-1)``, then ``c = c0/s + (s-1)/s * (w + dt/(s-1) L(w))``,
-    bounded for ``dt <= (s - 1) dt_FE``; in one sweep over the rows.
+def fv_step_fused(c, n, tol, btol, res, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0,
+                  Wx1, wt, Kx, Ky, invv, periodic, order, lim, dt, stages, sx, sy, fb, dqx, fy,
+                  frow):
+    """Advance ``c`` in place by up to ``n`` steps of forward Euler (``stages = 1``) or of the
+    optimal s-stage, second-order strong-stability-preserving Runge-Kutta method SSPRK(s,2)
+    (Spiteri & Ruuth 2002, SIAM J. Numer. Anal. 40, 469; s = 2 is Shu & Osher's Heun form):
+    s - 1 forward-Euler substeps of ``dt/(s-1)``, then ``c = c0/s + (s-1)/s * (w + dt/(s-1)
+    L(w))``, bounded for ``dt <= (s - 1) dt_FE``; each step in one sweep over the rows.
 
     The stages run as a wavefront: stage ``s`` steps rows ``i - 2 s`` (:func:`_fv_rows`,
     half a ring's rows a call) right after stage ``s - 1`` has produced the rows they read,
     and hands its rows to stage ``s + 1`` through ``rings[s]``, so the face data are read from
     memory once per step and the intermediate stages never leave the cache. ``sy``, ``dqx``,
     ``fy`` hold two rows per stage ``(stages, 2, nx)``; ``rings`` is ``(stages - 1, R, nx)``,
-    ``R`` a power of two (``finite_volume.ring_rows``). Returns
-    ``(max |c_new - c_old| / dt, min c_new, max c_new)`` over material cells (1/s, 1, 1).
+    ``R`` a power of two (``finite_volume.ring_rows``). Stops after a step whose rate is not
+    finite or ``<= tol``, or whose bounds leave ``[-btol, 1 + btol]``. Returns the steps taken,
+    ``res`` the last one's ``(max |c_new - c_old| / dt, min c_new, max c_new)`` (material cells).
     """
     ny, nx = c.shape
-    if stages == 1:
-        d, lo, hi = _fv_rows(0, ny + 1, c, -1, c, -1, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1,
-                             Wx0, Wx1, wt, Kx, Ky, invv, periodic, order, lim, dt, 2, 0.0,
-                             sx, sy[0], fb, dqx[0], fy[0], frow, 0, ny)
-        return d / dt, lo, hi
-    rate, lo, hi = _sweep(c, c, 0, ny, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1, Wx0,
-                          Wx1, wt, Kx, Ky, invv, periodic, order, lim, dt, stages, sx, sy, fb,
-                          dqx, fy, frow)
-    return rate / dt, lo, hi
+    k, rate, lo, hi = 0, 0.0, 0.0, 0.0
+    while k < n:
+        if stages == 1:
+            d, lo, hi = _fv_rows(0, ny + 1, c, -1, c, -1, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0,
+                                 Wy1, Wx0, Wx1, wt, Kx, Ky, invv, periodic, order, lim, dt, 2,
+                                 0.0, sx, sy[0], fb, dqx[0], fy[0], frow, 0, ny)
+        else:
+            d, lo, hi = _sweep(c, c, 0, ny, rings, act, ox, oy, Fx0, Fx1, Fy0, Fy1, Wy0, Wy1,
+                               Wx0, Wx1, wt, Kx, Ky, invv, periodic, order, lim, dt, stages, sx,
+                               sy, fb, dqx, fy, frow)
+        rate = d / dt
+        k += 1
+        if not (tol < rate < np.inf) or lo < -btol or hi > 1.0 + btol:
+            break
+    res[0], res[1], res[2] = rate, lo, hi
+    return k
 
 
 @njit(cache=True, error_model="numpy")

@@ -382,7 +382,7 @@ def solve_variables(
         record(t_end)
     # steps never straddle flow sample times (the volume-change fields are per interval)
     halts = np.union1d(stops, problem.times[(problem.times > 0) & (problem.times < t_end)])
-    marching = march(stepper, c, t0=0.0, t_end=t_end, dt=step_dt, stops=halts)
+    marching = march(stepper, c, t0=0.0, t_end=t_end, dt=step_dt, stops=halts, rate_stop=tol)
     # output stops as floats, and the first one not yet passed: t only grows, so a stop more
     # than the tolerance below t stays so (the test of every stop, |stop - t| <= tol, per step)
     stop_list, ks = [float(s) for s in stops], 0
