@@ -155,3 +155,28 @@ def test_compiled_moving_material_step_is_its_numpy_form_to_the_last_bit(geometr
     assert a.q.tobytes() == b.q.tobytes() and a.m.tobytes() == b.m.tobytes()  # signed zeros
     assert (a.discharged_m, a.discharged_q, a.merged, a.redistributed) == (
         b.discharged_m, b.discharged_q, b.merged, b.redistributed)
+
+
+@pytest.mark.parametrize("direction", ["gravity", "shear_normal"])
+def test_shared_projection_gives_the_same_run_and_refuses_another_flow(tmp_path, direction):
+    """A run reading the flow's projected fluxes (ads.project_flow, or its file from
+    ads.write_projection) is the run that projects them itself, to the last bit: fields,
+    discharged fractions and the projection diagnostics; fluxes projected from another flow
+    (another balance of the same vessel) or at another material threshold are refused."""
+    from granseg.errors import ContractError
+
+    flow = funnel_vessel(cone=True)
+    kw = dict(diffusivity=1e-8, percolation_length=1e-3, initial_fines=0.2, t_end=2.0,
+              output_every=0.5, direction=direction)
+    path = ads.write_projection(flow, tmp_path / "projection.npz")
+    runs = [ads.solve(flow, projection=p, **kw) for p in (None, path, ads.project_flow(flow))]
+    for other in runs[1:]:
+        for v in ("concentration_small", "discharged_mass_fraction", "discharged_fines_fraction"):
+            assert runs[0][v].values.tobytes() == other[v].values.tobytes()
+        for k, a in runs[0].attrs.items():
+            if "projection" in k or k in ("material_components", "material_volume_imbalance_rel"):
+                assert other.attrs[k] == a, k
+    with pytest.raises(ContractError, match="another flow field"):
+        ads.solve(funnel_vessel(cone=True, geometry="planar"), projection=path, **kw)
+    with pytest.raises(ContractError, match="another flow field"):
+        ads.solve(flow, projection=path, material_threshold=0.4, **kw)

@@ -104,12 +104,22 @@ def test_a_heap_fill_alone_sends_the_fines_out_first_from_a_centre_draining_vess
 
 
 def _run_variant_script(tmp_path, flow_path, variant, diffusivity):
+    """The variant's job, on the projection its workflow rule reads (rule
+    project_hopper_flow's script, for the variant's balance)."""
     out = tmp_path / variant["name"]
     cal = tmp_path / "calibration.json"
     cal.write_text(json.dumps({"S_opt": 1e-3}))
+    proj = out / "projection.npz"
+    runpy.run_path(str(ROOT / "workflow" / "scripts" / "project_hopper_flow.py"),
+                   init_globals={"snakemake": SimpleNamespace(
+                       log=[str(out / "projection.log")], config={},
+                       input=SimpleNamespace(flow=str(flow_path)),
+                       output=SimpleNamespace(projection=str(proj),
+                                              record=str(out / "projection.yaml")),
+                       wildcards=SimpleNamespace(geometry=variant["geometry"], coarsen="1"))})
     sm = SimpleNamespace(
         log=[str(out / "log.txt")], config={},
-        input=SimpleNamespace(flow=str(flow_path), calibration=str(cal)),
+        input=SimpleNamespace(flow=str(flow_path), calibration=str(cal), projection=str(proj)),
         output=SimpleNamespace(order=str(out / "order.json"), record=str(out / "order.yaml")),
         wildcards=SimpleNamespace(scene="vessel", variant=variant["name"]),
         params={"variant": {k: v for k, v in variant.items() if k != "name"},

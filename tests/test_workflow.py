@@ -262,15 +262,16 @@ def test_editing_D_or_S_reruns_no_fem_job_but_the_grid_only_the_export(workdir):
 
 def test_example_scene_reports_plans_only_the_example_scenes(workdir):
     """config/examples/my_scenes.yaml: `scene_reports` plans mesh, FEM flow, export, one ADS
-    run and the page of each of its two scenes, and none of the paper's scenes or studies."""
+    run (for the hopper, on the projection of its flow) and the page of each of its two
+    scenes, and none of the paper's scenes or studies."""
     out = snakemake(workdir, "-n", "scene_reports", "--configfile",
                     "config/examples/my_scenes.yaml").stdout
     table = out.split("Job stats:", 1)[1].split("total", 1)[0]
     jobs = {m[1]: int(m[2]) for m in re.finditer(r"^(\w+)\s+(\d+)\s*$", table, re.M)}
     assert jobs == {"generate_hopper_mesh": 1, "solve_hopper_flow": 1, "export_hopper_fields": 1,
-                    "solve_hopper_segregation": 1, "generate_mesh": 1, "solve_flow": 1,
-                    "export_fields": 1, "solve_segregation": 1, "plot_scene_report": 2,
-                    "scene_reports": 1}
+                    "project_hopper_flow": 1, "solve_hopper_segregation": 1, "generate_mesh": 1,
+                    "solve_flow": 1, "export_fields": 1, "solve_segregation": 1,
+                    "plot_scene_report": 2, "scene_reports": 1}
     for scene in ("drum", "hopper55", "hopper15"):
         assert f"results/{scene}/" not in out
     assert "results/my_hopper/segregation/S2_c0.2_axi/samples.csv" in out

@@ -18,7 +18,7 @@ import time
 
 import numpy as np
 
-from . import hopper_ads, uncertainty
+from . import ads, hopper_ads, uncertainty
 from .progress import members
 
 
@@ -53,6 +53,9 @@ def coverage_study(flow, *, sweep, truths, seeds, discrepancy_S: float, diffusiv
     fl = hopper_ads.open_flow(flow)
     coarse = hopper_ads.coarsen_flow(fl, coarsen)
     fine = hopper_ads.coarsen_flow(fl, twin_coarsen)
+    # the runs on each grid share one projection of its flow
+    shared = {id(f): ads.project_flow(hopper_ads.section_flow(f, geometry))
+              for f in (coarse, fine)}
     runs = [(coarse, S, "sweep") for S in sweep]
     runs += [(fine, S, "twin") for S in [discrepancy_S, *truths]]
     # a twin-grid run's cost per sweep run: measured nearer the cell ratio than cells x steps
@@ -64,7 +67,8 @@ def coverage_study(flow, *, sweep, truths, seeds, discrepancy_S: float, diffusiv
     for (f, S, _), part in zip(runs, parts, strict=True):
         ds = hopper_ads.run_discharge(f, diffusivity=diffusivity, percolation_length=S,
                                       initial_fines=initial_fines, geometry=geometry,
-                                      output_every=output_every, scheme=scheme, progress=part)
+                                      output_every=output_every, scheme=scheme, progress=part,
+                                      projection=shared[id(f)])
         s = hopper_ads.discharge_samples(ds, sample_fraction)
         curves.append((s["m_mid"], s["fines_ratio"]))
         if part is not None:

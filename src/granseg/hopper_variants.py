@@ -58,8 +58,9 @@ def flux_name(shear: str, diffusivity_model: str, direction: str = "gravity") ->
 def run_discharge(flow, *, diffusivity, percolation_length: float, initial_fines: float,
                   geometry: str = "axisymmetric", output_every: float = 0.05,
                   scheme: str | None = None, shear: str = "dvx_dy", fill: dict | None = None,
-                  progress=None, direction: str = "gravity") -> xr.Dataset:
-    """:func:`granseg.hopper_ads.run_discharge` with the flux's shear measure and the fill.
+                  progress=None, direction: str = "gravity", projection=None) -> xr.Dataset:
+    """:func:`granseg.hopper_ads.run_discharge` with the flux's shear measure and the fill
+    (``projection`` as there).
 
     ``shear`` goes to :func:`granseg.ads.solve` (``dvx_dy``, the paper's ``|dv_x/dy|``, or
     ``magnitude``, ``sqrt(2 D:D)``), and so does ``direction`` (``gravity``, the paper, or
@@ -86,7 +87,7 @@ def run_discharge(flow, *, diffusivity, percolation_length: float, initial_fines
     out = ads.solve(ds, diffusivity=diffusivity, percolation_length=percolation_length,
                     initial_fines=c0, t_end=float(ds.time.values[-1]),
                     output_every=output_every, shear=shear, progress=progress,
-                    direction=direction, **kw)
+                    direction=direction, projection=projection, **kw)
     out.attrs.update(hopper_geometry_treatment=geometry, initial_fines=float(initial_fines),
                      initial_fill=filling.describe(fill))
     return out

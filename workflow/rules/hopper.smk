@@ -92,11 +92,47 @@ def ensemble_member_samples(scene, c0):
 
 
 
+def hopper_projection(scene, geometry, coarsen=1):
+    """The projected face fluxes the ADS runs on a hopper's flow under ``geometry``'s balance
+    (on its grid coarsened ``coarsen`` times) read (rule project_hopper_flow)."""
+    return f"{RESULTS}/{scene}/flow/projection/{geometry}_c{coarsen}.npz"
+
+
+rule project_hopper_flow:
+    message:
+        "Projected face fluxes of {wildcards.scene} ({wildcards.geometry} balance, grid "
+        "coarsened {wildcards.coarsen}x), once for every ADS run on them"
+    input:
+        flow=RESULTS + "/{scene}/flow/fields.nc",
+    output:
+        projection=RESULTS + "/{scene}/flow/projection/{geometry}_c{coarsen}.npz",
+        record=RESULTS + "/{scene}/flow/projection/{geometry}_c{coarsen}.yaml",
+    wildcard_constraints:
+        scene=_alternatives(ALL_HOPPERS),
+        geometry="axisymmetric|planar",
+        coarsen=r"[0-9]+",
+    params:
+        code=script_code("project_hopper_flow.py"),
+    log:
+        RESULTS + "/{scene}/logs/project_hopper_flow/{geometry}_c{coarsen}.log",
+    benchmark:
+        RESULTS + "/{scene}/benchmarks/project_hopper_flow/{geometry}_c{coarsen}.tsv"
+    priority: 20  # every hopper ADS run waits for it
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=10,
+    script:
+        "../scripts/project_hopper_flow.py"
+
+
 rule solve_hopper_segregation:
     message:
         "ADS discharge run {wildcards.hrun} of {wildcards.scene}"
     input:
         flow=RESULTS + "/{scene}/flow/fields.nc",
+        projection=lambda w: hopper_projection(
+            w.scene, HOPPER_RUNS[w.scene][w.hrun]["geometry"]),
     output:
         concentration=RESULTS + "/{scene}/segregation/{hrun}/concentration.nc",
         samples=RESULTS + "/{scene}/segregation/{hrun}/samples.csv",
@@ -167,6 +203,7 @@ rule predict_hopper_segregation:
     input:
         flow=RESULTS + "/{scene}/flow/fields.nc",
         calibration=f"{RESULTS}/{CAL_SCENE}/calibration/calibration.json",
+        projection=lambda w: hopper_projection(w.scene, HSEG["geometry"]),
     output:
         concentration=RESULTS + "/{scene}/prediction/c{c0}/concentration.nc",
         samples=RESULTS + "/{scene}/prediction/c{c0}/samples.csv",
@@ -199,6 +236,9 @@ use rule predict_hopper_segregation as predict_hopper_segregation_refined with:
     message:
         "ADS prediction of {wildcards.scene}, fines {wildcards.c0}, at the calibrated S on the "
         "flow grid refined {wildcards.refine}x (Fig. 10 grid check)"
+    input:  # projected on the refined grid in the job itself
+        flow=RESULTS + "/{scene}/flow/fields.nc",
+        calibration=f"{RESULTS}/{CAL_SCENE}/calibration/calibration.json",
     output:
         concentration=RESULTS + "/{scene}/prediction/c{c0}_refine{refine}/concentration.nc",
         samples=RESULTS + "/{scene}/prediction/c{c0}_refine{refine}/samples.csv",
@@ -253,6 +293,7 @@ rule trace_hopper_surface:
         "outlet"
     input:
         flow=RESULTS + "/{scene}/flow/fields.nc",
+        projection=lambda w: hopper_projection(w.scene, HSEG["geometry"]),
     output:
         concentration=RESULTS + "/{scene}/segregation/surface_tracer/concentration.nc",
         samples=RESULTS + "/{scene}/segregation/surface_tracer/samples.csv",
@@ -285,6 +326,7 @@ rule run_hopper_order_pair:
         "Order-sensitivity run {wildcards.k} of {wildcards.scene}: which excess leaves first"
     input:
         flow=RESULTS + "/{scene}/flow/fields.nc",
+        projection=lambda w: hopper_projection(w.scene, HSEG["geometry"]),
     output:
         row=RESULTS + "/{scene}/segregation/order_sensitivity/run{k}.json",
     wildcard_constraints:
@@ -415,6 +457,7 @@ rule run_hopper_order_variant:
         "Order variant {wildcards.variant} of {wildcards.scene}: which excess leaves first"
     input:
         flow=RESULTS + "/{scene}/flow/fields.nc",
+        projection=lambda w: hopper_projection(w.scene, ORDER_VARIANTS[w.variant]["geometry"]),
         calibration=f"{RESULTS}/{CAL_SCENE}/calibration/calibration.json",
     output:
         order=RESULTS + "/{scene}/variants/{variant}/order.json",
@@ -535,6 +578,10 @@ rule diagnose_hopper_flow:
 use rule predict_hopper_segregation as run_hopper_ensemble_member with:
     message:
         "Ensemble member {wildcards.member} of {wildcards.scene}, fines {wildcards.c0}"
+    input:
+        flow=RESULTS + "/{scene}/flow/fields.nc",
+        calibration=f"{RESULTS}/{CAL_SCENE}/calibration/calibration.json",
+        projection=lambda w: hopper_projection(w.scene, HSEG["geometry"], ENS["coarsen"]),
     output:
         concentration=temp(RESULTS + "/{scene}/ensemble/c{c0}/m{member}/concentration.nc"),
         samples=RESULTS + "/{scene}/ensemble/c{c0}/m{member}/samples.csv",

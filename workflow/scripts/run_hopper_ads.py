@@ -44,7 +44,7 @@ log.info("D: %s, S = %.4g m, c0 = %g, %s", how if d["model"] == "shear_field" el
 ds = hopper_ads.run_discharge(
     flow, diffusivity=D * d_factor, percolation_length=run["S"], initial_fines=run["c0"],
     geometry=run["geometry"], output_every=p["output_every"], scheme=p["scheme"],
-    progress=Progress(log.info),
+    progress=Progress(log.info), projection=sm.input.get("projection"),  # none when refined
 )
 ds.attrs["diffusivity_source"] = how
 D = ds.attrs["diffusivity_m2_per_s"]  # a field's volume-weighted mean, for headers and records

@@ -14,7 +14,8 @@ log.info("run %s: S = %.3g m, D = %.3g m2/s, x_f = %g, %s balance", sm.wildcards
          p["initial_fines"], p["geometry"])
 row = hopper_ads.order_run(
     sm.input.flow, S, D, initial_fines=p["initial_fines"], geometry=p["geometry"],
-    output_every=p["output_every"], scheme=p["scheme"], progress=Progress(log.info))
+    output_every=p["output_every"], scheme=p["scheme"], progress=Progress(log.info),
+    projection=sm.input.projection)
 io.write_text(json.dumps(row, indent=1) + "\n", sm.output.row)
 log.info("%s excess first: mean M/M_total fines %.3f, coarse %.3f, %.0f s", row["first"],
          row["fines_excess_mean_m"], row["coarse_excess_mean_m"], row["wall_time_s"])

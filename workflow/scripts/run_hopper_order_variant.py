@@ -38,7 +38,8 @@ log.info("%s, variant %s: scheme %s, %s balance, shear %s, direction %s, D %s, f
 ds = hopper_variants.run_discharge(
     flow, diffusivity=D, percolation_length=S, initial_fines=p["initial_fines"],
     geometry=v["geometry"], output_every=p["output_every"], scheme=scheme, shear=v["shear"],
-    fill=fill, progress=Progress(log.info), direction=direction)
+    fill=fill, progress=Progress(log.info), direction=direction,
+    projection=sm.input.projection)
 row = {"scene": sm.wildcards.scene, "variant": sm.wildcards.variant, "flow": "fem",
        "flux": hopper_variants.flux_name(v["shear"], d["model"], direction), "scheme": scheme,
        "balance": v["geometry"], "fill": ds.attrs["initial_fill"], "shear": v["shear"],

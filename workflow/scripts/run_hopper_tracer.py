@@ -22,7 +22,7 @@ log.info("D = %.4g m2/s (%s), S = 0, tracer layer %.4g m deep, %d cells", D, how
 ds = hopper_ads.run_discharge(
     flow, diffusivity=D, percolation_length=0.0, initial_fines=tracer,
     geometry=p["geometry"], output_every=p["output_every"], scheme=p["scheme"],
-    progress=Progress(log.info),
+    progress=Progress(log.info), projection=sm.input.projection,
 )
 ds.attrs["diffusivity_source"] = how
 ds.attrs["tracer"] = f"material within {p['depth']:g} m of the initial free surface (S = 0)"

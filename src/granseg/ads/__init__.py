@@ -19,11 +19,14 @@ Modules, each importing only those listed before it:
   reverse);
 - :mod:`~granseg.ads.stepping`: time marching; :mod:`~granseg.ads.steady`: the implicit steady
   solver;
-- :mod:`~granseg.ads.solver`: :func:`solve` and :func:`run`; :mod:`~granseg.ads.verification`.
+- :mod:`~granseg.ads.solver`: :func:`solve` and :func:`run`; :mod:`~granseg.ads.projection`:
+  projected fluxes computed once per flow; :mod:`~granseg.ads.verification`.
 """
 
 from . import verification
+from .projection import project_flow, write_projection
 from .schemes import DEFAULT_SCHEME, SCHEMES
 from .solver import run, solve
 
-__all__ = ["DEFAULT_SCHEME", "SCHEMES", "run", "solve", "verification"]
+__all__ = ["DEFAULT_SCHEME", "SCHEMES", "project_flow", "run", "solve", "verification",
+           "write_projection"]

@@ -12,7 +12,9 @@ are linearly interpolated in time between samples and clamped outside the sample
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass, replace
+from pathlib import Path
 
 import numpy as np
 
@@ -135,7 +137,7 @@ def diffusivity_field(value, flow: io.FlowField, threshold: float) -> np.ndarray
 
 
 def build_problem(flow: io.FlowField, *, D, S: float, shear: str, threshold: float,
-                  project: bool = True, direction: str = "gravity"):
+                  project: bool = True, direction: str = "gravity", projected=None):
     """Discretise ``flow``: material mask, projected face fluxes, face shear; plus diagnostics.
 
     ``direction`` ``"gravity"`` (the paper) keeps the y-face shear rates ``gy`` and no x-face
@@ -144,32 +146,32 @@ def build_problem(flow: io.FlowField, *, D, S: float, shear: str, threshold: flo
 
     ``D`` is a number (m^2/s) or a validated cell field ``(1 or nt, ny, nx)`` on ``flow``'s grid
     (:func:`diffusivity_field`); a field is kept as ``Problem.Dc`` and ``Problem.D`` is then its
-    largest value.
+    largest value. ``projected`` holds the projected fluxes of this flow and threshold
+    (:func:`projected_fluxes`, as computed here when None; its fingerprint is checked).
     """
     Dc = None
     if np.ndim(D) > 0:
         Dc = np.ascontiguousarray(D, dtype=float)
         D = float(Dc.max(initial=0.0))
-    grid = Grid(flow.x, flow.y, flow.geometry, flow.periodic_x)
-    phi = flow.material_fraction
-    active = (phi >= threshold).any(axis=0) if phi.shape[0] > 1 else phi[0] >= threshold
-    if not active.any():
-        raise ContractError(
-            f"{flow.path or 'flow field'}: no cell has material_fraction >= {threshold!r}"
-        )
+    grid, active = _material(flow, threshold)
     ox, oy = grid.open_faces(active)
-    proj = Projector(grid, active, ox, oy) if project else None
-    nt = phi.shape[0]
-    Fxs, Fys, gys, gxs = [], [], [], []
-    before, after = [], []
+    nt = flow.material_fraction.shape[0]
+    if project:
+        pf = projected_fluxes(flow, threshold) if projected is None else projected
+        if projected is not None and pf["fingerprint"] != fingerprint(flow, threshold):
+            raise ContractError(
+                f"projected fluxes {pf.get('path', '')!s} were computed from another flow field "
+                f"or material threshold than {flow.path or 'this flow field'!s} at "
+                f"{threshold!r}: compute them again (granseg.ads.write_projection)")
+        Fxs, Fys = pf["Fx"], pf["Fy"]
+    else:
+        pf = None
+        Fxs, Fys = zip(*(grid.face_fluxes(flow.velocity_x[k], flow.velocity_y[k], ox, oy)
+                         for k in range(nt)), strict=True)
+    before = [_divergence_stats(grid, Fxs[k], Fys[k], active) for k in range(nt)] \
+        if pf is None else pf["before"]
+    gys, gxs = [], []
     for k in range(nt):
-        Fx, Fy = grid.face_fluxes(flow.velocity_x[k], flow.velocity_y[k], ox, oy)
-        before.append(_divergence_stats(grid, Fx, Fy, active))
-        if proj is not None:
-            Fx, Fy = proj.project(Fx, Fy)
-            after.append(_divergence_stats(grid, Fx, Fy, active))
-        Fxs.append(Fx)
-        Fys.append(Fy)
         if direction == "gravity":
             gys.append(grid.face_shear(flow.velocity_x[k], flow.velocity_y[k], active, oy,
                                        shear))
@@ -178,28 +180,124 @@ def build_problem(flow: io.FlowField, *, D, S: float, shear: str, threshold: flo
                                            oy, shear, direction)
             gxs.append(gx)
             gys.append(gy)
-    outlet = None if flow.outlet is None else (flow.outlet & active)
+    outlet = _outlet(flow, active)
     problem = Problem(
         grid=grid, active=active, times=np.asarray(flow.time, float), Fx=np.array(Fxs),
         Fy=np.array(Fys), gy=np.array(gys), vx=flow.velocity_x, vy=flow.velocity_y, D=D, S=S,
-        shear=shear, outlet=outlet if outlet is not None and outlet.any() else None, Dc=Dc,
-        direction=direction, gx=np.array(gxs) if gxs else None,
+        shear=shear, outlet=outlet, Dc=Dc, direction=direction,
+        gx=np.array(gxs) if gxs else None,
     )
     imbalance = 0.0
-    if nt > 1 and proj is not None:
-        imbalance = _volume_change(problem, flow, phi)
+    if pf is not None and nt > 1:
+        fa, fb, g = (tuple(zip(pf[f"{n}_x"], pf[f"{n}_y"], strict=True))
+                     for n in ("fa", "fb", "g"))
+        problem.parts = {k: (fa[i], fb[i], g[i], pf["sink"][i])
+                         for i, k in enumerate(range(-1, nt))}
+        problem.m0, imbalance = pf["m0"], float(pf["imbalance"])
     diag = {
-        "flow_divergence_before_projection_rel_l1": max(b[0] for b in before),
-        "flow_divergence_before_projection_max_per_s": max(b[1] for b in before),
-        "flow_divergence_after_projection_rel_l1": max((a[0] for a in after), default=np.nan),
-        "material_components": proj.ncomp if proj is not None else -1,
+        "flow_divergence_before_projection_rel_l1": float(max(b[0] for b in before)),
+        "flow_divergence_before_projection_max_per_s": float(max(b[1] for b in before)),
+        "flow_divergence_after_projection_rel_l1": float(max(
+            (a[0] for a in pf["after"]), default=np.nan)) if pf is not None else np.nan,
+        "material_components": int(pf["ncomp"]) if pf is not None else -1,
         "material_volume_imbalance_rel": imbalance,
     }
     return problem, diag
 
 
-def _volume_change(problem: Problem, flow: io.FlowField, phi: np.ndarray) -> float:
-    """Set up the fluxes of a transient field whose material moves (fills ``problem``).
+def _material(flow: io.FlowField, threshold: float):
+    """The grid of ``flow`` and its material cells (those with ``material_fraction >=
+    threshold`` at any sample)."""
+    grid = Grid(flow.x, flow.y, flow.geometry, flow.periodic_x)
+    phi = flow.material_fraction
+    active = (phi >= threshold).any(axis=0) if phi.shape[0] > 1 else phi[0] >= threshold
+    if not active.any():
+        raise ContractError(
+            f"{flow.path or 'flow field'}: no cell has material_fraction >= {threshold!r}"
+        )
+    return grid, active
+
+
+def _outlet(flow: io.FlowField, active: np.ndarray):
+    outlet = None if flow.outlet is None else (flow.outlet & active)
+    return outlet if outlet is not None and outlet.any() else None
+
+
+#: Version of the layout of :func:`projected_fluxes`, part of every fingerprint.
+PROJECTION_FORMAT = 1
+
+
+def fingerprint(flow: io.FlowField, threshold: float) -> str:
+    """SHA-256 of what :func:`projected_fluxes` depends on: the grid, geometry, times,
+    velocities, material fractions and outlet of ``flow``, the threshold and the format."""
+    h = hashlib.sha256(f"{PROJECTION_FORMAT} {flow.geometry} {bool(flow.periodic_x)} "
+                       f"{float(threshold)!r}".encode())
+    for a in (flow.x, flow.y, flow.time, flow.velocity_x, flow.velocity_y,
+              flow.material_fraction, flow.outlet):
+        h.update(b"none" if a is None else np.ascontiguousarray(a).tobytes())
+    return h.hexdigest()
+
+
+def projected_fluxes(flow: io.FlowField, threshold: float) -> dict:
+    """The part of :func:`build_problem` that depends only on ``flow`` and ``threshold``, as
+    arrays: each sample's face fluxes made divergence-free on the material (``Fx, Fy``), the
+    divergence before and after (``before``, ``after``: ``(nt, 2)``, relative L1 and max per
+    s), the material's connected components (``ncomp``), its ``fingerprint`` and, for a
+    transient field, the moving-material fluxes of every interval ``k = -1 .. nt - 1``
+    stacked (``fa_x, fa_y, fb_x, fb_y, g_x, g_y, sink``; :func:`_volume_change`), ``m0`` and
+    the volume ``imbalance``."""
+    grid, active = _material(flow, threshold)
+    ox, oy = grid.open_faces(active)
+    proj = Projector(grid, active, ox, oy)
+    nt = flow.material_fraction.shape[0]
+    Fxs, Fys, before, after = [], [], [], []
+    for k in range(nt):
+        Fx, Fy = grid.face_fluxes(flow.velocity_x[k], flow.velocity_y[k], ox, oy)
+        before.append(_divergence_stats(grid, Fx, Fy, active))
+        Fx, Fy = proj.project(Fx, Fy)
+        after.append(_divergence_stats(grid, Fx, Fy, active))
+        Fxs.append(Fx)
+        Fys.append(Fy)
+    out = {"fingerprint": fingerprint(flow, threshold), "Fx": np.array(Fxs),
+           "Fy": np.array(Fys), "before": np.array(before), "after": np.array(after),
+           "ncomp": proj.ncomp}
+    if nt > 1:
+        parts, m0, imbalance = _volume_change(grid, active, np.asarray(flow.time, float),
+                                              _outlet(flow, active), flow)
+        names = ("fa_x", "fa_y", "fb_x", "fb_y", "g_x", "g_y", "sink")
+        fa, _, _, sink = parts[-1]
+        for n, a in zip(names, (*fa, *fa, *fa, sink), strict=True):
+            out[n] = np.empty((nt + 1,) + a.shape)
+        for i, k in enumerate(range(-1, nt)):  # moved into the stacks as they fill
+            (ax, ay), (bx, by), (gx, gy), sink = parts.pop(k)
+            for n, a in zip(names, (ax, ay, bx, by, gx, gy, sink), strict=True):
+                out[n][i] = a
+        out["m0"], out["imbalance"] = m0, imbalance
+    return out
+
+
+def save_projection(path, arrays: dict) -> Path:
+    """Write :func:`projected_fluxes` ``arrays`` to ``path`` (``.npz``, atomically)."""
+    path = Path(path)
+    with io.atomic_path(path) as tmp, open(tmp, "wb") as fh:
+        np.savez(fh, **arrays)
+    return path
+
+
+def load_projection(path) -> dict:
+    """The arrays :func:`save_projection` wrote (``path`` added, for messages)."""
+    try:
+        with np.load(path) as z:
+            out = {k: z[k] for k in z.files}
+    except (OSError, ValueError) as exc:
+        raise ContractError(f"{path}: not a projected-fluxes file ({exc})") from None
+    out["fingerprint"] = str(out.get("fingerprint", ""))
+    out["path"] = str(path)
+    return out
+
+
+def _volume_change(grid, act, ts, outlet, flow: io.FlowField):
+    """The fluxes of a transient field whose material moves: ``(parts, m0, imbalance)``.
 
     The file's material volume ``m = phi V`` is linear in time between samples. On interval
     ``k`` only cells holding material at ``t_k`` or ``t_{k+1}`` take part; there the face fluxes
@@ -207,16 +305,15 @@ def _volume_change(problem: Problem, flow: io.FlowField, phi: np.ndarray) -> flo
     interval's cells) of the sampled velocities plus a gradient field ``G_k`` whose divergence is
     ``-dm/dt - s``; the sink ``s`` (outlet cells, shared in proportion to cell volume) discharges
     what the connected material loses. The computed ``m`` then follows the file's. Before the
-    first and after the last sample the end samples are used with ``G = 0``. Returns the
-    relative material-volume change that no outlet could take (0 for a consistent field).
+    first and after the last sample the end samples are used with ``G = 0``. ``parts[k]`` is
+    ``(fa, fb, g, sink)`` (the face-flux pairs at both ends, ``G_k``, ``s``); ``m0`` the
+    material volume at ``t = 0``; ``imbalance`` the relative material-volume change that no
+    outlet could take (0 for a consistent field).
     """
-    grid = problem.grid
-    act = problem.active
     V = grid.V
-    m_file = np.clip(phi, 0.0, 1.0) * V[None] * act[None]
-    ts = problem.times
+    m_file = np.clip(flow.material_fraction, 0.0, 1.0) * V[None] * act[None]
     nt = ts.size
-    outlet = problem.outlet if problem.outlet is not None else np.zeros(grid.shape, bool)
+    outlet = outlet if outlet is not None else np.zeros(grid.shape, bool)
     cache = {}
 
     fluxes = {}
@@ -261,9 +358,7 @@ def _volume_change(problem: Problem, flow: io.FlowField, phi: np.ndarray) -> flo
                     lost += abs(loss) * (ts[kb] - ts[ka])
             g = proj.project(g[0], g[1], target=np.where(mask, -mdot - sink, 0.0))
         parts[k] = (fa, fb, g, sink)
-    problem.parts = parts
-    problem.m0 = problem.at(m_file, 0.0)
-    return lost / total if total > 0 else 0.0
+    return parts, at_time(m_file, ts, 0.0), lost / total if total > 0 else 0.0
 
 
 def material_box(flow: io.FlowField, threshold: float) -> tuple[slice, slice]:

@@ -29,7 +29,7 @@ from ..errors import ParameterError, StabilityError
 from ..progress import Progress
 from . import schemes as _schemes
 from .grid import DIRECTION_DEFINITIONS, DIRECTIONS, SHEAR_DEFINITIONS, Grid
-from .problem import build_problem, crop, diffusivity_field, material_box
+from .problem import build_problem, crop, diffusivity_field, load_projection, material_box
 from .stepping import march
 
 if TYPE_CHECKING:  # a run from a file to a file (run, the CLI) does not import xarray
@@ -231,7 +231,7 @@ def solve_variables(
     flow, *, diffusivity, percolation_length, initial_fines, t_end, output_every=None,
     output_times=None, scheme=_schemes.DEFAULT_SCHEME, dt=None, shear="dvx_dy", steady_tol=None,
     progress=None, material_threshold=MATERIAL_THRESHOLD, steady_solver="explicit",
-    direction="gravity",
+    direction="gravity", projection=None,
 ) -> tuple[dict, dict]:
     """Transport the fines concentration through ``flow``; return the concentration dataset's
     variables (``name: (dims, values, attrs)``) and global attributes (:func:`io.dataset`).
@@ -289,6 +289,10 @@ def solve_variables(
         implicit pseudo-transient continuation (:mod:`granseg.ads.steady`; steady flow fields and
         finite-volume schemes only). Its result is labelled with time ``t_end``; the physical
         time to reach it is not resolved.
+    projection : path or dict, optional
+        The flow's projected face fluxes for the same ``material_threshold``
+        (:func:`granseg.ads.projection.project_flow`, or the file of ``write_projection``;
+        checked against the flow): taken instead of computed, the same numbers.
     """
     wall0 = _time.perf_counter()
     field = np.ndim(diffusivity) > 0
@@ -326,8 +330,11 @@ def solve_variables(
         d_stats = {"diffusivity_kind": "field", "diffusivity_time_samples": int(D.shape[0]),
                    **_field_stats(D, flow, Grid(flow.x, flow.y, flow.geometry,
                                                 flow.periodic_x), thr)}
+    projected = None if projection is None or not sch.uses_projection else \
+        projection if isinstance(projection, dict) else load_projection(projection)
     problem, diag = build_problem(flow, D=D, S=S, shear=shear, threshold=thr,
-                                  project=sch.uses_projection, direction=direction)
+                                  project=sch.uses_projection, direction=direction,
+                                  projected=projected)
     active = problem.active
     active_full = np.zeros(full.shape, bool)
     active_full[sl] = active

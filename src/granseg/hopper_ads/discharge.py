@@ -28,11 +28,13 @@ from .flows import section_flow
 
 def run_discharge(flow, *, diffusivity, percolation_length: float, initial_fines: float,
                   geometry: str = "axisymmetric", output_every: float = 0.05,
-                  scheme: str | None = None, progress=None) -> xr.Dataset:
+                  scheme: str | None = None, progress=None, projection=None) -> xr.Dataset:
     """ADS run over the whole transient hopper field (t = 0 to its last sample).
 
     ``diffusivity`` is a number or a cell field on the flow's grid and time axis (m^2/s; e.g.
-    :func:`shear_diffusivity_field`), passed to :func:`granseg.ads.solve`.
+    :func:`shear_diffusivity_field`), passed to :func:`granseg.ads.solve`, and so is
+    ``projection`` (the projected fluxes of the flow under ``geometry``'s balance,
+    :func:`granseg.ads.project_flow` of :func:`section_flow`, or their file).
 
     Returns the :func:`granseg.ads.solve` dataset (``concentration_small``,
     ``discharged_mass_fraction``, ``discharged_fines_fraction``) with ``geometry`` recorded.
@@ -44,7 +46,7 @@ def run_discharge(flow, *, diffusivity, percolation_length: float, initial_fines
     kw = {} if scheme is None else {"scheme": scheme}
     out = ads.solve(ds, diffusivity=diffusivity, percolation_length=percolation_length,
                     initial_fines=initial_fines, t_end=t_end, output_every=output_every,
-                    progress=progress, **kw)
+                    progress=progress, projection=projection, **kw)
     out.attrs["hopper_geometry_treatment"] = geometry
     return out
 
