@@ -114,8 +114,7 @@ def _run_variant_script(tmp_path, flow_path, variant, diffusivity):
                    init_globals={"snakemake": SimpleNamespace(
                        log=[str(out / "projection.log")], config={},
                        input=SimpleNamespace(flow=str(flow_path)),
-                       output=SimpleNamespace(projection=str(proj),
-                                              record=str(out / "projection.yaml")),
+                       output=SimpleNamespace(projection=str(proj)),
                        wildcards=SimpleNamespace(geometry=variant["geometry"], coarsen="1"))})
     sm = SimpleNamespace(
         log=[str(out / "log.txt")], config={},

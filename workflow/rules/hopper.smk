@@ -104,9 +104,9 @@ rule project_hopper_flow:
         "coarsened {wildcards.coarsen}x), once for every ADS run on them"
     input:
         flow=RESULTS + "/{scene}/flow/fields.nc",
-    output:
+    output:  # 20-80 MB per file for the paper hoppers; kept, so that rerunning one ADS job
+        # (an edited S, say) neither projects again nor makes its siblings look stale
         projection=RESULTS + "/{scene}/flow/projection/{geometry}_c{coarsen}.npz",
-        record=RESULTS + "/{scene}/flow/projection/{geometry}_c{coarsen}.yaml",
     wildcard_constraints:
         scene=_alternatives(ALL_HOPPERS),
         geometry="axisymmetric|planar",

@@ -14,5 +14,3 @@ log.info("%s balance, grid coarsened %dx: %d samples, divergence after projectio
          "(relative L1), material volume imbalance %.2g", geometry, coarsen, len(proj["Fx"]),
          float(proj["after"][:, 0].max()), float(proj.get("imbalance", 0.0)))
 ads.problem.save_projection(sm.output.projection, proj)
-config.write_run_record(sm.output.record, params={"geometry": geometry, "coarsen": coarsen},
-                        inputs=[sm.input.flow], outputs=[sm.output.projection])
