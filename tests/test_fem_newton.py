@@ -155,3 +155,43 @@ def test_sampler_linear_inside_nearest_outside():
     v = at(f, q)
     np.testing.assert_allclose(v[:2], 2.0 * q[0, :2] - 3.0 * q[1, :2] + 1.0, rtol=1e-14)
     assert v[2] == f[3]
+
+
+def _saddle(n, seed, drop=None):
+    """A nonsymmetric saddle-point matrix like a Taylor-Hood Jacobian: a convection-diffusion
+    block (n^2 velocity DOFs) and a divergence-like constraint block with a zero diagonal."""
+    rng = np.random.default_rng(seed)
+    lap = sp.diags([-1.0, -1.0, 4.0, -1.0, -1.0], [-n, -1, 0, 1, n], shape=(n * n, n * n))
+    K = (lap + sp.diags(rng.uniform(-0.4, 0.4, n * n - 1), 1)).tocsr()
+    B = sp.random(n, n * n, density=0.05, random_state=seed, format="csr")
+    B.data[:] = rng.uniform(0.5, 1.5, B.nnz)
+    if drop is not None:  # another pattern: one constraint row loses its entries but one
+        B = B.tolil()
+        B[drop, B.rows[drop][1:]] = 0.0
+        B = B.tocsr()
+        B.eliminate_zeros()
+    A = sp.bmat([[K, B.T], [B, None]], format="csr")
+    A.sort_indices()
+    return A, rng.standard_normal(A.shape[0])
+
+
+def test_sparse_solve_keeps_the_analysis_of_a_pattern_only():
+    """solve_sparse analyses a pattern once: the first matrix of a pattern gives pypardiso's
+    fresh solve bit for bit; a later matrix of that pattern (other values) is solved to
+    round-off with the kept analysis; a matrix of another pattern is analysed afresh (its solve
+    is again the fresh one, bit for bit: it fails if the analysis of the old pattern is used)."""
+    pypardiso = pytest.importorskip("pypardiso")
+    from granseg.fem.newton import _PatternSolver
+
+    solve = _PatternSolver()
+    A, b = _saddle(12, 1)
+    assert np.array_equal(solve(A, b), pypardiso.PyPardisoSolver().solve(A.copy(), b))
+    A2, b2 = A.copy(), b[::-1].copy()
+    A2.data *= np.random.default_rng(2).uniform(0.5, 2.0, A2.nnz)
+    x2 = solve(A2, b2)
+    assert np.linalg.norm(A2 @ x2 - b2) <= 1e-12 * np.linalg.norm(b2)
+    A3, b3 = _saddle(12, 1, drop=3)
+    assert A3.nnz < A.nnz
+    assert np.array_equal(solve(A3, b3), pypardiso.PyPardisoSolver().solve(A3.copy(), b3))
+    A4, b4 = _saddle(12, 5)  # same shape, other pattern
+    assert np.array_equal(solve(A4, b4), pypardiso.PyPardisoSolver().solve(A4.copy(), b4))

@@ -247,15 +247,55 @@ def continuation_levels(start: float, final: float, ratio: float) -> list[float]
     return levels + [float(final)]
 
 
-def solve_sparse(A, b):
-    """Direct sparse solve: PARDISO (pypardiso) if importable, else SuperLU on CSC."""
-    import scipy.sparse.linalg as spla
+class _PatternSolver:
+    """PARDISO that keeps its analysis while the sparsity pattern stays the same.
 
+    PARDISO's analysis (phase 11: scaling and matching, the fill-reducing ordering, the symbolic
+    factorisation) is about four fifths of a fresh solve of a hopper's Taylor-Hood system
+    (47 of 60 ms at 5.7k DOF). The Newton iterations of one stage, and the drum's iterations and
+    continuation levels on one mesh, assemble matrices of one pattern: the first of a pattern is
+    analysed, every later one only factorised and solved (phases 23). The first solve of a
+    pattern is the fresh solve, bit for bit; later ones use the first's matching and ordering
+    (values of a nearby Newton iterate), which moves a solution at round-off (1e-13 relative).
+    Uses pypardiso's low-level call (pinned in environment.lock).
+    """
+
+    def __init__(self):
+        self.solver = None
+        self.pattern = None
+
+    def __call__(self, A, b):
+        if self.solver is None:
+            import pypardiso
+
+            self.solver = pypardiso.PyPardisoSolver()
+        s = self.solver
+        A = A.tocsr()
+        s._check_A(A)  # sorted indices, no empty row, float64
+        b = s._check_b(A, b)
+        p = self.pattern
+        if p is None or p[0] != A.shape or not (np.array_equal(p[1], A.indptr)
+                                                and np.array_equal(p[2], A.indices)):
+            s.set_phase(11)
+            s._call_pardiso(A, b)
+            self.pattern = (A.shape, A.indptr.copy(), A.indices.copy())
+        s.set_phase(23)
+        return s._call_pardiso(A, b)
+
+
+_pattern_solver = _PatternSolver()
+
+
+def solve_sparse(A, b):
+    """Direct sparse solve: PARDISO (pypardiso), its analysis kept while the pattern is
+    unchanged (:class:`_PatternSolver`), or SuperLU on CSC without pypardiso."""
     try:
-        import pypardiso
+        import pypardiso  # noqa: F401
     except ImportError:  # pragma: no cover - pypardiso is part of the locked environment
+        import scipy.sparse.linalg as spla
+
         return spla.spsolve(A.tocsc(), b)
-    return pypardiso.spsolve(A.tocsr(), b)
+    return _pattern_solver(A, b)
 
 
 def format_history(history) -> str:
