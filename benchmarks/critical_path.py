@@ -39,10 +39,11 @@ def jobs(workdir: Path) -> list[dict]:
             continue
         if rec.get("incomplete") or rec.get("starttime") is None or rec.get("endtime") is None:
             continue
-        key = (rec["rule"], rec.get("job_hash"), rec["endtime"])
+        key = (rec["rule"], rec.get("job_hash"))
         j = byjob.setdefault(key, {"rule": rec["rule"], "outputs": [], "inputs": set(),
                                    "start": rec["starttime"], "end": rec["endtime"]})
         j["start"] = min(j["start"], rec["starttime"])  # each output's record starts apart
+        j["end"] = max(j["end"], rec["endtime"])  # and may end some milliseconds apart
         j["outputs"].append(out)
         j["inputs"].update(rec.get("input") or [])
     out = sorted(byjob.values(), key=lambda j: j["start"])

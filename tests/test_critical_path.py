@@ -23,13 +23,14 @@ def _record(meta: Path, out: str, rule: str, inputs, start: float, end: float, j
 
 def test_jobs_and_the_chain_through_the_input_ready_last(tmp_path, capsys):
     """mesh -> flow (long) and mesh -> side (short), both -> figure: the chain runs through
-    the flow; the two outputs of one job (records started apart) count once."""
+    the flow; the outputs of one job (records started or ended apart) count once."""
     meta = tmp_path / ".snakemake" / "metadata"
     meta.mkdir(parents=True)
     _record(meta, "r/mesh.npz", "mesh", [], 0.0, 2.0, 1)
     _record(meta, "r/flow.nc", "flow", ["r/mesh.npz"], 2.5, 100.0, 2)
     _record(meta, "r/flow.yaml", "flow", ["r/mesh.npz"], 2.6, 100.0, 2)
     _record(meta, "r/side.csv", "side", ["r/mesh.npz"], 2.5, 10.0, 3)
+    _record(meta, "r/side.png", "side", ["r/mesh.npz"], 2.5, 10.004, 3)  # ends apart
     _record(meta, "r/fig.png", "figure", ["r/flow.nc", "r/side.csv", "config.yaml"], 130.0,
             131.0, 4)
     js = cp.jobs(tmp_path)
