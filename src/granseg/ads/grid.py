@@ -28,7 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.csgraph as csgraph
-import scipy.sparse.linalg as spla
+
+from ..sparse import factorize_spd
 
 SHEAR_DEFINITIONS = ("dvx_dy", "magnitude")
 #: Directions of the percolation flux: along gravity (paper eq. 5) or along the gravity
@@ -333,7 +334,7 @@ class Projector:
         self.L = L
         Lr = L[keep][:, keep].tocsc()
         self.Lr = Lr
-        self.lu = spla.splu(Lr) if Lr.shape[0] > 0 else None
+        self.lu = factorize_spd(Lr) if Lr.shape[0] > 0 else None
 
     def project(self, Fx, Fy, target=None):
         """Return corrected ``(Fx, Fy)`` whose divergence equals ``target`` (default 0).

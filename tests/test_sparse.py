@@ -1,0 +1,41 @@
+"""Factorised SPD systems (granseg.sparse): solves to round-off, factors in any order."""
+
+import numpy as np
+import scipy.sparse as sp
+
+from granseg.sparse import SMALL, factorize_spd
+
+
+def _laplacian(n, shift, seed):
+    """A random weighted path-graph Laplacian plus ``shift`` on the diagonal (SPD)."""
+    w = np.random.default_rng(seed).uniform(0.5, 2.0, n - 1)
+    L = sp.diags([np.r_[w, 0] + np.r_[0, w] + shift, -w, -w], [0, 1, -1], format="csr")
+    return L
+
+
+def test_solves_to_round_off_and_factors_in_any_order():
+    """Two factors alive at once, solved alternately (each time after the other took the
+    shared slot), and one freed and solved again: every solve is the system's own, to
+    round-off. Without the check of which factor holds the slot, the second solve of ``fa``
+    would use ``fb``'s factor."""
+    n = 2 * SMALL  # PARDISO's size
+    A, B = _laplacian(n, 1e-3, 0), _laplacian(n, 0.5, 1)
+    rng = np.random.default_rng(2)
+    fa, fb = factorize_spd(A), factorize_spd(B)
+    for _ in range(2):
+        for M, f in ((A, fa), (B, fb)):
+            b = rng.standard_normal(n)
+            x = f.solve(b)
+            assert np.abs(M @ x - b).max() <= 1e-9 * np.abs(b).max()
+    fa.free()
+    b = rng.standard_normal(n)
+    assert np.abs(A @ fa.solve(b) - b).max() <= 1e-9 * np.abs(b).max()
+
+
+def test_small_systems_take_superlu_and_solve_alike():
+    A = _laplacian(SMALL // 2, 1e-2, 3)
+    f = factorize_spd(A)
+    assert f.lu is not None
+    b = np.random.default_rng(4).standard_normal(A.shape[0])
+    assert np.abs(A @ f.solve(b) - b).max() <= 1e-9 * np.abs(b).max()
+    f.free()  # nothing of PARDISO's to release
