@@ -17,18 +17,25 @@ from .cut_cell import HostCache, merge_thin, redistribute
 from .grid import Grid
 from .problem import Problem
 
-#: Cells a wavefront call of ``fv_kernels._fv_rows`` steps at least: a call passes some 30
-#: arrays, each counted in and out atomically, most of the step on short rows (1-D layers).
-BLOCK_CELLS = 2048
+#: Most bytes of the rings of :func:`fv_kernels.fv_step_fused` (all stages together).
+RING_BYTES = 1 << 21
 
 
-def ring_rows(nx: int) -> int:
+def ring_rows(nx: int, ny: int, stages: int) -> int:
     """Rows of the rings that carry a stage's rows to the next in
-    :func:`fv_kernels.fv_step_fused` (rows of ``nx`` cells): a power of two, twice the rows a
-    stage steps per call (>= 8 rows and :data:`BLOCK_CELLS` cells); the next stage reads the
-    last ``block + 2`` rows."""
-    block = max(8, -(-BLOCK_CELLS // max(int(nx), 1)))
-    return 2 * (1 << (block - 1).bit_length())
+    :func:`fv_kernels.fv_step_fused` (rows of ``nx`` cells, a grid of ``ny`` rows): a power of
+    two, twice the rows a stage steps per call; the next stage reads the last ``block + 2``.
+
+    As many as a whole sweep needs (one call per stage and step) while the rings of the
+    ``stages - 1`` intermediate stages fit in :data:`RING_BYTES`, and at least 16. A call passes
+    some 30 arrays, each counted in and out atomically: with 16-64 rows per call instead, the
+    step took 6-12 % longer on the 96^2 and 192^2 lens drums; on 500^2 the ring size made no
+    difference beyond the noise [measured, one core, same process].
+    """
+    need = 2 * (int(ny) + 2 * int(stages) + 2)
+    fit = RING_BYTES // (8 * max(int(nx), 1) * max(int(stages) - 1, 1))
+    rows = min(1 << (need - 1).bit_length(), 1 << max(fit.bit_length() - 1, 0))
+    return max(16, rows)
 
 
 class FiniteVolumeScheme:
@@ -165,7 +172,7 @@ class FVStepper:
         else:
             self.kx, self.ky = self.Kx, self.Ky
         s = self.scheme.stages
-        self.rings = np.zeros((max(s - 1, 1), ring_rows(nx), nx))
+        self.rings = np.zeros((max(s - 1, 1), ring_rows(nx, ny, s), nx))
         self.sx = np.zeros(nx)
         self.sy = np.zeros((s, 2, nx))
         self.fb = np.zeros(nx + 1)
