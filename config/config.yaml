@@ -304,6 +304,7 @@ studies:
     ads_drum_grids: [24, 32, 48, 64, 96, 128, 192]  # cells across the lens drum diameter
     ads_drum_reference_grid: 384            # reference grid, a multiple of every drum grid
     ads_drum_t_end: 4.0                     # s, simulated time of the drum comparison
+    ads_drum_timing_processes: 5            # each drum run timed in 5 processes (median)
     include_numpy_backend: false            # also time liu-lax-wendroff-numpy (same numbers)
     fem_sizes: [0.012, 0.009, 0.006, 0.0045, 0.003]  # m, FEM element sizes; the finest is the reference
     fem_kinematic_tol: 0.01                 # 1, free-surface steady threshold of each level

@@ -57,6 +57,7 @@ studies:
     ads_drum_grids: [16, 24, 32, 48]
     ads_drum_reference_grid: 96
     ads_drum_t_end: 2.0
+    ads_drum_timing_processes: 2
     fem_sizes: [0.015, 0.012, 0.009]
     fem_kinematic_tol: 0.03
   stability:

@@ -99,6 +99,41 @@ def test_drum_rows_use_both_references():
         wp.ads_drum_rows([10], 48, ["muscl-vanleer"], **prob)
 
 
+def test_drum_runs_timed_in_fresh_processes(monkeypatch):
+    """Each study run is timed again in fresh processes: a row reports the median of its
+    timings and their range, the references are timed once, and a process whose run ends in
+    another field is refused."""
+    prob = dict(radius=0.075, delta0=14.8e-3, omega=0.75, diffusivity=16.1e-6,
+                percolation_length=0.29e-3, initial_fines=0.5, t_end=0.2)
+    seen = {}
+    real = wp.fresh_process_times
+
+    def spy(runs, problem, processes, digests=None):
+        seen["times"] = real(runs, problem, processes, digests)
+        return seen["times"]
+
+    monkeypatch.setattr(wp, "fresh_process_times", spy)
+    rows = wp.ads_drum_rows([8, 12], 24, ["upwind", common.LW_FLUX_VARIANT],
+                            timing_processes=3, **prob)
+    study = [r for r in rows if r["role"] == "study"]
+    assert len(seen["times"]) == 2 and all(len(t) == 4 for t in seen["times"])
+    for i, r in enumerate(study):
+        walls = [t[i][0] for t in seen["times"]]
+        assert r["timing_processes"] == 3
+        assert r["wall_time_s_min"] <= r["wall_time_s"] <= r["wall_time_s_max"]
+        # three timings, the two fresh ones among them: min, median and max are those three
+        three = [r["wall_time_s_min"], r["wall_time_s"], r["wall_time_s_max"]]
+        for w in walls:
+            assert w in three
+            three.remove(w)
+    assert all("timing_processes" not in r for r in rows if r["role"] == "reference")
+    runs = [("upwind", 8)]
+    with pytest.raises(RuntimeError, match="another field"):
+        real(runs, prob, 1, ["0" * 40])
+    c, _, _ = wp.drum_run(8, "upwind", **prob)
+    assert len(real(runs, prob, 1, [wp.field_digest(c)])[0]) == 1
+
+
 def test_stability_rows_record_failures_and_verdicts(tmp_path):
     """A rejected step and a forced step both become rows with the error's message; a good
     run is bounded and conservative."""

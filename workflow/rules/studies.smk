@@ -40,6 +40,7 @@ rule run_ads_work_precision_study:
         drum_grids=STUDIES["work_precision"]["ads_drum_grids"],
         drum_reference_grid=STUDIES["work_precision"]["ads_drum_reference_grid"],
         drum_t_end=STUDIES["work_precision"]["ads_drum_t_end"],
+        drum_timing_processes=STUDIES["work_precision"]["ads_drum_timing_processes"],
         include_numpy=STUDIES["work_precision"]["include_numpy_backend"],
         radius=DRUM["geometry"]["radius"],
         delta0=DRUM["flow"]["lens"]["delta0"],

@@ -88,7 +88,7 @@ properties:
         type: object
         additionalProperties: false
         required: [ads_exact_grids, ads_drum_grids, ads_drum_reference_grid, ads_drum_t_end,
-                   include_numpy_backend, fem_sizes, fem_kinematic_tol, fem_grid_spacing,
+                   ads_drum_timing_processes, include_numpy_backend, fem_sizes, fem_kinematic_tol, fem_grid_spacing,
                    ads_steady_tol]
         properties:
           ads_exact_grids: {type: array, minItems: 4, items: {type: integer, minimum: 4},
@@ -98,6 +98,7 @@ properties:
           ads_drum_reference_grid: {type: integer, minimum: 16,
                                     description: "Reference drum grid; a multiple of every drum grid."}
           ads_drum_t_end: {type: number, exclusiveMinimum: 0, description: "Simulated time of the drum comparison, s."}
+          ads_drum_timing_processes: {type: integer, minimum: 1, description: "Processes in which each drum study run is timed (the median is reported)."}
           include_numpy_backend: {type: boolean, description: "Also time the NumPy backend of the paper's scheme."}
           fem_sizes: {type: array, minItems: 3, items: {type: number, exclusiveMinimum: 0},
                       description: "FEM element sizes, m (>= 3 levels); the finest is the reference."}

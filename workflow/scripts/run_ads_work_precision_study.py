@@ -25,7 +25,7 @@ rows += work_precision.ads_drum_rows(
     p["drum_grids"], p["drum_reference_grid"], schemes, radius=p["radius"],
     delta0=p["delta0"], omega=p["omega"], diffusivity=p["diffusivity"],
     percolation_length=p["percolation_length"], initial_fines=p["initial_fines"],
-    t_end=p["drum_t_end"], progress=drum)
+    t_end=p["drum_t_end"], progress=drum, timing_processes=p["drum_timing_processes"])
 common.write_csv(rows, sm.output.table)
 ratios = work_precision.ratio_rows(rows)
 common.write_csv(ratios, sm.output.ratio)

@@ -25,6 +25,11 @@ finest level's, on common depths ``delta / R0``.
 
 from __future__ import annotations
 
+import hashlib
+import json
+import os
+import subprocess
+import sys
 import tempfile
 from dataclasses import replace
 from pathlib import Path
@@ -35,7 +40,7 @@ from .. import io as gio
 from ..ads import DEFAULT_SCHEME, solve, verification
 from ..flows import analytic
 from ..progress import members, report
-from .common import Timer, label, warm_up
+from .common import Timer, label, scheme_names, warm_up
 from .mesh_convergence import averaged_difference
 
 PAPER_SCHEME = "liu-lax-wendroff"
@@ -192,7 +197,7 @@ DRUM_REFERENCES = (DEFAULT_SCHEME, PAPER_SCHEME, "muscl-minmod")
 
 
 def ads_drum_rows(grids, reference_grid: int, schemes, *, references=DRUM_REFERENCES,
-                  progress=None, **problem) -> list[dict]:
+                  progress=None, timing_processes: int = 1, **problem) -> list[dict]:
     """Every scheme on every grid of the lens drum, errors against each reference run.
 
     ``problem`` holds ``radius, delta0, omega, diffusivity, percolation_length, initial_fines,
@@ -205,6 +210,15 @@ def ads_drum_rows(grids, reference_grid: int, schemes, *, references=DRUM_REFERE
     own material cells), so it needs no reference. ``progress`` (a
     :class:`granseg.progress.Progress`) hears each run, weighted by cells times steps (n^3,
     :data:`RUN_COST`).
+
+    ``timing_processes`` > 1: the study runs are timed again in ``timing_processes - 1`` fresh
+    Python processes, one after the other (:func:`fresh_process_times`), and a row's
+    ``wall_time_s`` and ``cpu_time_s`` are the medians over all its timings
+    (``timing_processes``; ``wall_time_s_min``, ``wall_time_s_max`` their range). One timing is
+    not enough: the same run takes up to 1.5 times as long in one process as in another, while
+    repeats within a process agree to a few per cent [measured: the paper's scheme on 96^2,
+    0.024-0.038 s in six processes]. Each timed run must end in the field whose error is
+    reported (SHA-1 of the final field), else RuntimeError.
     """
     for n in grids:
         if reference_grid % n:
@@ -220,10 +234,12 @@ def ads_drum_rows(grids, reference_grid: int, schemes, *, references=DRUM_REFERE
         c, attrs, tm = drum_run(reference_grid, ref, progress=next(parts), **problem)
         refs[label(ref)] = c
         rows.append(_drum_row(ref, reference_grid, attrs, tm, role="reference"))
+    study, digests = [], []
     for scheme in schemes:
         part = []
         for n in grids:
             c, attrs, tm = drum_run(n, scheme, progress=next(parts), **problem)
+            digests.append(field_digest(c))
             row = _drum_row(scheme, n, attrs, tm, role="study")
             row["error_lower_bound_conservation"] = problem["initial_fines"] * abs(
                 float(attrs["fines_relative_change"]))
@@ -238,7 +254,83 @@ def ads_drum_rows(grids, reference_grid: int, schemes, *, references=DRUM_REFERE
         for r in part:
             r["observed_order"] = r[f"observed_order_vs_{label(references[0])}"]
         rows += part
+        study += part
+    if timing_processes > 1:
+        runs = [(s, n) for s in schemes for n in grids]
+        more = fresh_process_times(runs, problem, timing_processes - 1, digests)
+        for i, r in enumerate(study):
+            walls = [r["wall_time_s"]] + [m[i][0] for m in more]
+            cpus = [r["cpu_time_s"]] + [m[i][1] for m in more]
+            r.update(wall_time_s=float(np.median(walls)), cpu_time_s=float(np.median(cpus)),
+                     timing_processes=len(walls), wall_time_s_min=min(walls),
+                     wall_time_s_max=max(walls))
     return rows
+
+
+def field_digest(c: np.ndarray) -> str:
+    """SHA-1 of a final concentration field (NaN outside the material included)."""
+    return hashlib.sha1(np.ascontiguousarray(c).tobytes()).hexdigest()
+
+
+def drum_times(runs, problem) -> list[tuple[float, float, str]]:
+    """``(wall s, cpu s, field digest)`` of each lens-drum run ``(scheme, n)`` of ``runs``, in
+    order, after a warm-up of the schemes (:func:`drum_run`; ``problem`` its keywords): each
+    scheme once on the smallest grid too, as the study's references run before its runs (a
+    process's first sparse factorisation sets up the solver's memory)."""
+    warm_up({s for s, _ in runs})
+    for s in dict.fromkeys(s for s, _ in runs):
+        drum_run(min(n for _, n in runs), s, **problem)
+    out = []
+    for s, n in runs:
+        c, _, tm = drum_run(n, s, **problem)
+        out.append((tm.wall_s, tm.cpu_s, field_digest(c)))
+    return out
+
+
+def _scheme(name: str):
+    """The registered scheme or labelled variant called ``name``."""
+    for s in scheme_names():
+        if label(s) == name:
+            return s
+    raise ValueError(f"unknown scheme {name!r}")
+
+
+def fresh_process_times(runs, problem, processes: int, digests=None) -> list[list]:
+    """:func:`drum_times` of ``runs`` in ``processes`` fresh Python processes, one after the
+    other (the environment, and so the thread settings, inherited); a list of ``(wall, cpu)``
+    per run for each process. With ``digests`` (one per run) a process whose field differs
+    raises RuntimeError."""
+    payload = json.dumps({"runs": [(label(s), int(n)) for s, n in runs],
+                          "problem": {k: float(v) for k, v in problem.items()}})
+    src = str(Path(__file__).resolve().parents[2])
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        [src] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]))
+    code = "from granseg.studies.work_precision import _timing_main; _timing_main()"
+    out = []
+    for k in range(processes):
+        res = subprocess.run([sys.executable, "-c", code], input=payload, text=True,
+                             capture_output=True, env=env, check=False)
+        lines = res.stdout.strip().splitlines()
+        if res.returncode != 0 or not lines:
+            last = (res.stderr.strip().splitlines() or ["no output"])[-1]
+            raise RuntimeError(f"timing process {k + 1} of {processes} failed: {last}")
+        times = json.loads(lines[-1])
+        if len(times) != len(runs):
+            raise RuntimeError(f"timing process {k + 1}: {len(times)} runs, not {len(runs)}")
+        if digests is not None:
+            for (s, n), (_, _, d), d0 in zip(runs, times, digests, strict=True):
+                if d != d0:
+                    raise RuntimeError(f"timing process {k + 1}: {label(s)} on {n}^2 ended in "
+                                       f"another field than the run whose error is reported")
+        out.append([(w, c) for w, c, _ in times])
+    return out
+
+
+def _timing_main() -> None:
+    """Entry of a timing process: runs and problem as JSON on stdin, times on stdout."""
+    spec = json.load(sys.stdin)
+    runs = [(_scheme(s), n) for s, n in spec["runs"]]
+    print(json.dumps(drum_times(runs, spec["problem"])))
 
 
 def _drum_row(scheme, n, attrs, tm, role):
