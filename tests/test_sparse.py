@@ -39,3 +39,26 @@ def test_small_systems_take_superlu_and_solve_alike():
     b = np.random.default_rng(4).standard_normal(A.shape[0])
     assert np.abs(A @ f.solve(b) - b).max() <= 1e-9 * np.abs(b).max()
     f.free()  # nothing of PARDISO's to release
+
+
+def test_mkl_is_found_without_a_search(monkeypatch):
+    """The solver's MKL is the environment's libmkl_rt, found without pypardiso's recursive
+    glob (which this test makes fail), and the variable that tells pypardiso is not left set."""
+    import glob as globmod
+    import os
+    import sys
+
+    from granseg.sparse import new_pardiso
+
+    real = globmod.glob
+
+    def no_recursive(pattern, *a, recursive=False, **k):
+        if recursive:
+            raise AssertionError(f"recursive search {pattern}")
+        return real(pattern, *a, recursive=recursive, **k)
+
+    monkeypatch.setattr(globmod, "glob", no_recursive)
+    monkeypatch.delenv("PYPARDISO_MKL_RT", raising=False)
+    s = new_pardiso()
+    assert os.path.dirname(s.libmkl._name) == os.path.join(sys.prefix, "lib")
+    assert "PYPARDISO_MKL_RT" not in os.environ

@@ -7,14 +7,18 @@ against 0.31 ms at 223 unknowns, 1.1 against 0.9 ms at 901) and without pypardis
 On the graph Laplacian of the ADS flux projection (3.6k and 14.5k unknowns, the 96^2 and 192^2
 lens drum) PARDISO factorises in 4.1 and 24 ms where SuperLU's default (COLAMD ordering,
 partial pivoting) takes 9.2 and 44 ms, and solves in 0.15 and 0.63 ms against 0.35 and 2.8 ms
-[measured, one core]. One PARDISO instance serves every factorisation (creating one looks up
-MKL, some 0.2 s): a factor whose slot another factorisation took is computed again on its
-next solve, so factors may be used in any order.
+[measured, one core]. One PARDISO instance serves every factorisation: a factor whose slot
+another factorisation took is computed again on its next solve, so factors may be used in any
+order. :func:`import_pypardiso` and :func:`new_pardiso` (also the FEM's) find MKL without
+pypardiso's recursive search.
 """
 
 from __future__ import annotations
 
 import ctypes
+import glob
+import os
+import sys
 
 import numpy as np
 import scipy.sparse as sp
@@ -33,11 +37,52 @@ class _Pardiso:
     owner = None
 
 
-def _pardiso():
-    if _Pardiso.solver is None:
+def _mkl_rt_env():
+    """``PYPARDISO_MKL_RT`` for pypardiso: the user's, else ``sys.prefix/lib/libmkl_rt.so.*``
+    (where the MKL wheel puts it), else None (pypardiso searches)."""
+    if os.environ.get("PYPARDISO_MKL_RT"):
+        return None
+    found = sorted(glob.glob(os.path.join(sys.prefix, "lib", "libmkl_rt.so*")), key=len)
+    return found[0] if found else None
+
+
+def import_pypardiso():
+    """``import pypardiso`` with its MKL found without pypardiso's search. Without
+    ``PYPARDISO_MKL_RT`` pypardiso asks ``ctypes.util.find_library`` (which does not see the
+    environment's lib directory) and then globs ``sys.prefix/lib*/**`` recursively, on import
+    (for its module-level solver) and for every new solver: 0.4-1 s each in this environment,
+    in every job that solves. Raises ImportError without pypardiso."""
+    path = _mkl_rt_env()
+    if path is None:
         import pypardiso
 
-        s = pypardiso.PyPardisoSolver(mtype=_SPD)
+        return pypardiso
+    os.environ["PYPARDISO_MKL_RT"] = path
+    try:
+        import pypardiso
+
+        return pypardiso
+    finally:
+        del os.environ["PYPARDISO_MKL_RT"]
+
+
+def new_pardiso(mtype: int = 11):
+    """A new pypardiso solver of matrix type ``mtype`` (its MKL found as in
+    :func:`import_pypardiso`)."""
+    pypardiso = import_pypardiso()
+    path = _mkl_rt_env()
+    if path is None:
+        return pypardiso.PyPardisoSolver(mtype=mtype)
+    os.environ["PYPARDISO_MKL_RT"] = path
+    try:
+        return pypardiso.PyPardisoSolver(mtype=mtype)
+    finally:
+        del os.environ["PYPARDISO_MKL_RT"]
+
+
+def _pardiso():
+    if _Pardiso.solver is None:
+        s = new_pardiso(_SPD)
         s.set_iparm(1, 1)  # iparm below set, not defaults
         s.set_iparm(2, 0)  # minimum-degree ordering: faster than METIS on these 2-D graphs
         s.set_iparm(10, 8)  # pivot perturbation 1e-8 (the SPD default)

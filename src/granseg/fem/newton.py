@@ -266,9 +266,9 @@ class _PatternSolver:
 
     def __call__(self, A, b):
         if self.solver is None:
-            import pypardiso
+            from ..sparse import new_pardiso
 
-            self.solver = pypardiso.PyPardisoSolver()
+            self.solver = new_pardiso()
         s = self.solver
         A = A.tocsr()
         s._check_A(A)  # sorted indices, no empty row, float64
@@ -289,8 +289,10 @@ _pattern_solver = _PatternSolver()
 def solve_sparse(A, b):
     """Direct sparse solve: PARDISO (pypardiso), its analysis kept while the pattern is
     unchanged (:class:`_PatternSolver`), or SuperLU on CSC without pypardiso."""
+    from ..sparse import import_pypardiso
+
     try:
-        import pypardiso  # noqa: F401
+        import_pypardiso()
     except ImportError:  # pragma: no cover - pypardiso is part of the locked environment
         import scipy.sparse.linalg as spla
 
