@@ -62,3 +62,15 @@ def test_mkl_is_found_without_a_search(monkeypatch):
     s = new_pardiso()
     assert os.path.dirname(s.libmkl._name) == os.path.join(sys.prefix, "lib")
     assert "PYPARDISO_MKL_RT" not in os.environ
+
+
+def test_superlu_on_request_and_a_bad_method_named():
+    import pytest
+
+    A = _laplacian(2 * SMALL, 1e-2, 5)
+    f = factorize_spd(A, "superlu")
+    assert f.lu is not None
+    b = np.ones(A.shape[0])
+    assert np.abs(A @ f.solve(b) - b).max() <= 1e-9
+    with pytest.raises(ValueError, match="'cholmod'"):
+        factorize_spd(A, "cholmod")

@@ -112,18 +112,19 @@ class _OneThread:
 class SPDFactor:
     """A factorised symmetric positive definite matrix; ``solve(b)`` solves ``A x = b``."""
 
-    def __init__(self, A):
-        A = sp.csr_matrix(A, dtype=float)
+    def __init__(self, A, method: str = "pardiso"):
+        if method not in ("pardiso", "superlu"):
+            raise ValueError(f"method must be 'pardiso' or 'superlu', got {method!r}")
         if A.shape[0] != A.shape[1]:
             raise ValueError(f"matrix must be square, got shape {A.shape}")
         self.n = A.shape[0]
+        self.lu = None
+        if self.n < SMALL or method == "superlu":
+            self.lu = spla.splu(sp.csc_matrix(A, dtype=float))
+            return
+        A = sp.csr_matrix(A, dtype=float)
         self.upper = sp.triu(A, format="csr")
         self.upper.sort_indices()
-        self.full = A
-        self.lu = None
-        if self.n < SMALL:
-            self.lu = spla.splu(A.tocsc())
-            return
         try:
             _pardiso()
         except ImportError:  # pragma: no cover - pypardiso is part of the locked environment
@@ -158,6 +159,7 @@ class SPDFactor:
             _Pardiso.owner = None
 
 
-def factorize_spd(A) -> SPDFactor:
-    """Factorise the sparse symmetric positive definite matrix ``A`` (see the module)."""
-    return SPDFactor(A)
+def factorize_spd(A, method: str = "pardiso") -> SPDFactor:
+    """Factorise the sparse symmetric positive definite matrix ``A`` (see the module);
+    ``method="superlu"``: SuperLU at any size."""
+    return SPDFactor(A, method)

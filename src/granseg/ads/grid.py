@@ -18,7 +18,8 @@ the threshold); walls, the axis and faces touching non-material cells are closed
 coarse-grained fields are only approximately divergence-free, :class:`Projector` corrects them by
 ``F <- F - w (phi_R - phi_L)``, ``w = A / h``, with ``phi`` from the graph-Laplacian system
 ``L phi = target - div F`` on the material cells (one cell pinned per connected component),
-factorised once by a sparse LU (SuperLU) and reused for every flow sample.
+factorised once (:func:`granseg.sparse.factorize_spd`: Cholesky by PARDISO, planar; SuperLU for
+the ill-conditioned r-weighted axisymmetric system) and reused for every flow sample.
 """
 
 from __future__ import annotations
@@ -334,7 +335,13 @@ class Projector:
         self.L = L
         Lr = L[keep][:, keep].tocsc()
         self.Lr = Lr
-        self.lu = factorize_spd(Lr) if Lr.shape[0] > 0 else None
+        # SuperLU for the r-weighted axisymmetric system: ill-conditioned (weights ~ r, zero
+        # on the axis), where PARDISO's solution, of the same residual, leaves more divergence
+        # per cell volume by the axis: the closed-vessel verification's max |c - 0.5| on 48 x 48
+        # (muscl-vanleer) 8e-12 to 3e-11 with PARDISO's orderings and pivotings, 1.4e-13 with
+        # SuperLU; planar, PARDISO's 2.9e-15 against 3.8e-15 [measured]
+        method = "superlu" if grid.geometry == "axisymmetric" else "pardiso"
+        self.lu = factorize_spd(Lr, method) if Lr.shape[0] > 0 else None
 
     def project(self, Fx, Fy, target=None):
         """Return corrected ``(Fx, Fy)`` whose divergence equals ``target`` (default 0).
