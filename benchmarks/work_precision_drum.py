@@ -43,6 +43,11 @@ spec = json.load(sys.stdin)
 warm_up({s for s, _ in spec["runs"]})
 for s in dict.fromkeys(s for s, _ in spec["runs"]):  # as the study's references run first
     drum_run(min(n for _, n in spec["runs"]), s, **spec["problem"])
+try:  # the sparse solver of trees that factorise by PARDISO
+    from granseg import sparse
+    sparse.warm_up()
+except (ImportError, AttributeError):
+    pass
 out, fields = [], {}
 for i, (s, n) in enumerate(spec["runs"]):
     c, _, tm = drum_run(n, s, **spec["problem"])

@@ -74,3 +74,15 @@ def test_superlu_on_request_and_a_bad_method_named():
     assert np.abs(A @ f.solve(b) - b).max() <= 1e-9
     with pytest.raises(ValueError, match="'cholmod'"):
         factorize_spd(A, "cholmod")
+
+
+def test_a_factor_made_before_the_warm_up_is_computed_again():
+    """warm_up takes PARDISO's slot for a factorisation of its own: a factor made before it
+    solves its own system afterwards (without giving up the slot, it solved with none)."""
+    from granseg import sparse
+
+    A = _laplacian(2 * SMALL, 1e-3, 6)
+    f = factorize_spd(A)
+    sparse.warm_up()
+    b = np.random.default_rng(7).standard_normal(A.shape[0])
+    assert np.abs(A @ f.solve(b) - b).max() <= 1e-9 * np.abs(b).max()

@@ -163,3 +163,19 @@ def factorize_spd(A, method: str = "pardiso") -> SPDFactor:
     """Factorise the sparse symmetric positive definite matrix ``A`` (see the module);
     ``method="superlu"``: SuperLU at any size."""
     return SPDFactor(A, method)
+
+
+def warm_up() -> None:
+    """Set PARDISO up in this process (MKL's first factorisation costs some 20-30 ms more than
+    later ones), so that timings which exclude the loading of compiled code exclude it too."""
+    try:
+        s = _pardiso()
+    except ImportError:  # pragma: no cover - pypardiso is part of the locked environment
+        return
+    n = 2 * SMALL  # a path-graph Laplacian plus the identity, upper triangle
+    A = sp.diags([np.full(n, 3.0), -np.ones(n - 1)], [0, 1], format="csr")
+    with _OneThread(s):
+        for phase in (12, 0):
+            s.set_phase(phase)
+            s._call_pardiso(A, np.zeros(n))
+    _Pardiso.owner = None

@@ -275,9 +275,15 @@ def field_digest(c: np.ndarray) -> str:
 def drum_times(runs, problem) -> list[tuple[float, float, str]]:
     """``(wall s, cpu s, field digest)`` of each lens-drum run ``(scheme, n)`` of ``runs``, in
     order, after a warm-up of the schemes (:func:`drum_run`; ``problem`` its keywords): each
-    scheme once on the smallest grid too, as the study's references run before its runs (a
-    process's first sparse factorisation sets up the solver's memory)."""
+    scheme once on the smallest grid too, and the sparse solver of the flux projection
+    (:func:`granseg.sparse.warm_up`), as the study's references run before its runs: a
+    process's first PARDISO factorisation costs 20-30 ms more, which its first run on a grid of
+    600 cells or more would pay (the 48^2 drum: 0.011-0.049 s in five processes, median 0.034,
+    in a full run of 8a75daa)."""
+    from .. import sparse
+
     warm_up({s for s, _ in runs})
+    sparse.warm_up()
     for s in dict.fromkeys(s for s, _ in runs):
         drum_run(min(n for _, n in runs), s, **problem)
     out = []
