@@ -293,14 +293,6 @@ def drum_times(runs, problem) -> list[tuple[float, float, str]]:
     return out
 
 
-def _scheme(name: str):
-    """The registered scheme or labelled variant called ``name``."""
-    for s in scheme_names():
-        if label(s) == name:
-            return s
-    raise ValueError(f"unknown scheme {name!r}")
-
-
 def fresh_process_times(runs, problem, processes: int, digests=None) -> list[list]:
     """:func:`drum_times` of ``runs`` in ``processes`` fresh Python processes, one after the
     other (the environment, and so the thread settings, inherited); a list of ``(wall, cpu)``
@@ -335,7 +327,8 @@ def fresh_process_times(runs, problem, processes: int, digests=None) -> list[lis
 def _timing_main() -> None:
     """Entry of a timing process: runs and problem as JSON on stdin, times on stdout."""
     spec = json.load(sys.stdin)
-    runs = [(_scheme(s), n) for s, n in spec["runs"]]
+    schemes = {label(s): s for s in scheme_names()}  # the registered ones and the variant
+    runs = [(schemes[s], n) for s, n in spec["runs"]]
     print(json.dumps(drum_times(runs, spec["problem"])))
 
 
