@@ -15,6 +15,7 @@ pypardiso's recursive search.
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import glob
 import os
@@ -46,38 +47,37 @@ def _mkl_rt_env():
     return found[0] if found else None
 
 
+@contextlib.contextmanager
+def _mkl_found():
+    """``PYPARDISO_MKL_RT`` set to :func:`_mkl_rt_env`'s library inside the block only."""
+    path = _mkl_rt_env()
+    if path is None:
+        yield
+        return
+    os.environ["PYPARDISO_MKL_RT"] = path
+    try:
+        yield
+    finally:
+        del os.environ["PYPARDISO_MKL_RT"]
+
+
 def import_pypardiso():
     """``import pypardiso`` with its MKL found without pypardiso's search. Without
     ``PYPARDISO_MKL_RT`` pypardiso asks ``ctypes.util.find_library`` (which does not see the
     environment's lib directory) and then globs ``sys.prefix/lib*/**`` recursively, on import
     (for its module-level solver) and for every new solver: 0.4-1 s each in this environment,
     in every job that solves. Raises ImportError without pypardiso."""
-    path = _mkl_rt_env()
-    if path is None:
+    with _mkl_found():
         import pypardiso
-
-        return pypardiso
-    os.environ["PYPARDISO_MKL_RT"] = path
-    try:
-        import pypardiso
-
-        return pypardiso
-    finally:
-        del os.environ["PYPARDISO_MKL_RT"]
+    return pypardiso
 
 
 def new_pardiso(mtype: int = 11):
     """A new pypardiso solver of matrix type ``mtype`` (its MKL found as in
     :func:`import_pypardiso`)."""
     pypardiso = import_pypardiso()
-    path = _mkl_rt_env()
-    if path is None:
+    with _mkl_found():
         return pypardiso.PyPardisoSolver(mtype=mtype)
-    os.environ["PYPARDISO_MKL_RT"] = path
-    try:
-        return pypardiso.PyPardisoSolver(mtype=mtype)
-    finally:
-        del os.environ["PYPARDISO_MKL_RT"]
 
 
 def _pardiso():
